@@ -1,0 +1,68 @@
+//! Errors of the structure crate.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong building or running the structural model.
+#[derive(Debug, thiserror::Error)]
+pub enum StructureError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// TOML syntax error, unknown key or wrong type (the message carries line:column).
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file.
+        file: PathBuf,
+        /// What the parser said, with line and column.
+        message: String,
+    },
+    /// A value outside its physical range.
+    #[error("{file}: `{key}` = {value}: {expected}")]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// Key path, e.g. `segment[1].section.wall_m`.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// The allowed range.
+        expected: String,
+    },
+    /// A flight state the model cannot represent (e.g. a temperature that makes E ≤ 0).
+    #[error("at t = {t_s} s: {message}")]
+    State {
+        /// Simulation time (s).
+        t_s: f64,
+        /// What is wrong.
+        message: String,
+    },
+    /// Numerical failure in the frozen-time analysis or the time integration.
+    #[error("numerical failure at t = {t_s} s: {message}")]
+    Numerical {
+        /// Simulation time (s).
+        t_s: f64,
+        /// What failed (which mode, which value).
+        message: String,
+    },
+}
+
+impl StructureError {
+    pub(crate) fn invalid(
+        file: &std::path::Path,
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        expected: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            file: file.to_path_buf(),
+            key: key.into(),
+            value: value.to_string(),
+            expected: expected.into(),
+        }
+    }
+}

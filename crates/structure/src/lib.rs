@@ -1,0 +1,38 @@
+//! # structure — the paper's Galerkin beam model
+//!
+//! A free-free Euler–Bernoulli beam on [0, l] moving axially with speed v(t) and acceleration
+//! v̇(t) (paper Eqs 1–7). With y = Σⱼ qⱼφⱼ(x) on free-free modes (Eq. 8), Galerkin projection
+//! gives M(t)q̈ + C(t)q̇ + K(t)q = 0 (Eq. 9) with (Eqs 10–12, and P = −v̇∫ₓˡρ)
+//!
+//! mᵢⱼ = ∫ρφᵢφⱼ,  cᵢⱼ = v∫(2ρφᵢφⱼ′ + ρ_xφᵢφⱼ),
+//! kᵢⱼ = ∫EIφᵢ″φⱼ″ + v²∫(ρφᵢφⱼ″ + ρ_xφᵢφⱼ′) + v̇∫Rφᵢφⱼ″,  R(x) = ∫ₓˡρ.
+//!
+//! Modules: [`basis`] (free-free modes), [`quadrature`], [`vehicle`] (sections, fuel),
+//! [`assembly`] (affine M, C, K), [`modal`] (frozen-time modes), [`tracking`] (MAC).
+//!
+//! ## What this model does not capture
+//! - ρ_t terms (the fuel burn's time derivative of density) are dropped, as in the paper.
+//! - Aerodynamic forces on the structure, shear deformation, rotary inertia.
+//! - The transport terms describe material moving through a fixed span; for a free-flying body
+//!   they are questionable (see the `body_frame` preset). With them, C + Cᵀ = 2v[ρφφ]₀ˡ ≠ 0: energy
+//!   enters or leaves at the free ends, and the default vehicle has growing modes at any v > 0.
+//! - The paper's basis holds elastic modes of a uniform beam only; for a non-uniform vehicle the
+//!   elastic-only Galerkin is a constrained problem (basis `with_rigid_modes` removes that).
+
+pub mod assembly;
+pub mod basis;
+pub mod error;
+pub mod modal;
+pub mod model;
+pub mod observer;
+pub mod quadrature;
+pub mod reference;
+pub mod tracking;
+pub mod vehicle;
+
+pub use assembly::{LoadState, StructuralModel, SystemMatrices, TemperatureProfile};
+pub use basis::{Basis, BasisKind};
+pub use error::StructureError;
+pub use modal::{FrozenModes, ModeKind, StateMode, UndampedMode, analyze};
+pub use model::{ModelConfig, ModelSwitches, Preset};
+pub use vehicle::Vehicle;

@@ -1,0 +1,263 @@
+//! Frozen-time modal analysis (DESIGN.md §4): three "frequencies", always named.
+//!
+//! 1. **diagonal**: fⱼ = √(Kⱼⱼ/Mⱼⱼ)/2π per basis function, 0 where Kⱼⱼ ≤ 0 (the paper's metric);
+//! 2. **undamped**: eigenvalues μ of M⁻¹K, f = Re√μ/2π (μ ≤ 0 real: divergence);
+//! 3. **full**: eigenvalues λ = σ ± iω of A = [[0, I], [−M⁻¹K, −M⁻¹C]]: f = ω/2π, growth rate σ,
+//!    damping ratio ζ = −σ/|λ|. A real λ > 0 is divergence, complex λ with σ > 0 flutter.
+//!
+//! Each full mode is one complex-conjugate pair (the ω > 0 member is kept) or two real roots
+//! (paired by the similarity of their shapes: a pair that has split at a divergence).
+//! Rigid-body modes (basis `with_rigid_modes`) are the `rigid_count` modes with the largest
+//! kinetic-energy share in the rigid coordinates; they never count as growth or divergence.
+
+use crate::assembly::SystemMatrices;
+use crate::error::StructureError;
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// Complex number type used for eigenvalues and shapes.
+pub type C64 = Complex<f64>;
+
+/// Whether a mode is elastic or a rigid-body mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModeKind {
+    /// Bending mode.
+    Elastic,
+    /// Rigid-body translation or pitch (basis `with_rigid_modes` only).
+    Rigid,
+}
+
+/// One eigenpair of M⁻¹K.
+#[derive(Clone, Debug)]
+pub struct UndampedMode {
+    /// μ = ω² (1/s²); complex when K is non-symmetric enough.
+    pub eigenvalue: C64,
+    /// Re√μ/2π (Hz); 0 for μ ≤ 0.
+    pub frequency_hz: f64,
+    /// Eigenvector (unit norm).
+    pub shape: DVector<C64>,
+    /// Rigid or elastic.
+    pub kind: ModeKind,
+}
+
+impl UndampedMode {
+    /// A real eigenvalue ≤ 0: static divergence of the undamped model.
+    pub fn is_divergent(&self) -> bool {
+        self.kind == ModeKind::Elastic
+            && self.eigenvalue.re <= 0.0
+            && self.eigenvalue.im.abs() <= 1e-9 * self.eigenvalue.norm().max(1.0)
+    }
+}
+
+/// One mode of the full state-space model.
+#[derive(Clone, Debug)]
+pub struct StateMode {
+    /// The dominant root: σ + iω with ω ≥ 0, or the larger real root of a real pair.
+    pub eigenvalue: C64,
+    /// The other real root of a real pair (None for a complex pair).
+    pub partner_root: Option<f64>,
+    /// ω/2π (Hz); 0 for a real pair.
+    pub frequency_hz: f64,
+    /// σ (1/s); the larger root of a real pair.
+    pub growth_rate_1_s: f64,
+    /// ζ = −σ/|λ| (−1 for a divergent real root).
+    pub damping_ratio: f64,
+    /// q-part of the eigenvector (unit norm).
+    pub shape: DVector<C64>,
+    /// Rigid or elastic.
+    pub kind: ModeKind,
+}
+
+/// The frozen-time analysis at one instant.
+#[derive(Clone, Debug)]
+pub struct FrozenModes {
+    /// Kⱼⱼ per basis function.
+    pub k_diagonal: Vec<f64>,
+    /// Mⱼⱼ per basis function.
+    pub m_diagonal: Vec<f64>,
+    /// √(Kⱼⱼ/Mⱼⱼ)/2π per basis function (Hz), 0 where Kⱼⱼ ≤ 0.
+    pub diagonal_hz: Vec<f64>,
+    /// Eigenpairs of M⁻¹K, lowest |μ| first.
+    pub undamped: Vec<UndampedMode>,
+    /// Modes of the state matrix, lowest |λ| first.
+    pub full: Vec<StateMode>,
+}
+
+impl FrozenModes {
+    /// Largest growth rate σ over the elastic modes (1/s).
+    pub fn max_growth_rate_1_s(&self) -> f64 {
+        self.full
+            .iter()
+            .filter(|m| m.kind == ModeKind::Elastic)
+            .map(|m| m.growth_rate_1_s)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Some elastic eigenvalue of M⁻¹K is real and ≤ 0.
+    pub fn is_divergent(&self) -> bool {
+        self.undamped.iter().any(UndampedMode::is_divergent)
+    }
+}
+
+/// Eigenvalues and unit eigenvectors of a real square matrix (faer).
+pub fn eigen_general(a: &DMatrix<f64>, t_s: f64) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
+    let n = a.nrows();
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(StructureError::Numerical {
+            t_s,
+            message: "non-finite entry in the matrix of the eigenproblem".into(),
+        });
+    }
+    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+    let evd = faer::linalg::solvers::Eigen::new_from_real(m.as_ref()).map_err(|e| StructureError::Numerical {
+        t_s,
+        message: format!("eigen-solve of a {n}x{n} matrix failed: {e:?}"),
+    })?;
+    let (s, u) = (evd.S(), evd.U());
+    let values: Vec<C64> = (0..n).map(|k| s[k]).collect();
+    let vectors = (0..n)
+        .map(|k| {
+            let v = DVector::from_iterator(n, (0..n).map(|i| u[(i, k)]));
+            let norm = v.norm();
+            v / Complex::new(norm, 0.0)
+        })
+        .collect();
+    Ok((values, vectors))
+}
+
+/// Modal assurance criterion |aᴴb|²/(‖a‖²‖b‖²) in [0, 1].
+pub fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
+    let num = a.dotc(b).norm_sqr();
+    let den = a.norm_squared() * b.norm_squared();
+    if den > 0.0 { num / den } else { 0.0 }
+}
+
+/// Frozen-time analysis of M q̈ + C q̇ + K q = 0 with `rigid_count` rigid functions first.
+pub fn analyze(m: &SystemMatrices, rigid_count: usize, t_s: f64) -> Result<FrozenModes, StructureError> {
+    let n = m.mass.nrows();
+    let k_diagonal: Vec<f64> = (0..n).map(|j| m.stiffness[(j, j)]).collect();
+    let m_diagonal: Vec<f64> = (0..n).map(|j| m.mass[(j, j)]).collect();
+    let diagonal_hz = k_diagonal
+        .iter()
+        .zip(&m_diagonal)
+        .map(|(&k, &mm)| if k > 0.0 { (k / mm).sqrt() / std::f64::consts::TAU } else { 0.0 })
+        .collect();
+    let chol = m.mass.clone().cholesky().ok_or_else(|| StructureError::Numerical {
+        t_s,
+        message: "mass matrix is not positive definite".into(),
+    })?;
+    let minv_k = chol.solve(&m.stiffness);
+    let minv_c = chol.solve(&m.damping);
+    let participation = |shape: &DVector<C64>| rigid_participation(&m.mass, shape, rigid_count);
+
+    let (mu, vectors) = eigen_general(&minv_k, t_s)?;
+    let mut undamped: Vec<UndampedMode> = mu
+        .into_iter()
+        .zip(vectors)
+        .map(|(eigenvalue, shape)| UndampedMode {
+            eigenvalue,
+            frequency_hz: eigenvalue.sqrt().re.max(0.0) / std::f64::consts::TAU
+                * if eigenvalue.re <= 0.0 && eigenvalue.im == 0.0 { 0.0 } else { 1.0 },
+            shape,
+            kind: ModeKind::Elastic,
+        })
+        .collect();
+    undamped.sort_by(|a, b| a.eigenvalue.norm().total_cmp(&b.eigenvalue.norm()));
+    mark_rigid(&mut undamped, rigid_count, |u| participation(&u.shape), |u, k| u.kind = k);
+
+    let mut state = DMatrix::zeros(2 * n, 2 * n);
+    state.view_mut((0, n), (n, n)).fill_with_identity();
+    state.view_mut((n, 0), (n, n)).copy_from(&(-minv_k));
+    state.view_mut((n, n), (n, n)).copy_from(&(-minv_c));
+    let (lambda, vectors) = eigen_general(&state, t_s)?;
+    let scale = lambda.iter().map(|l| l.norm()).fold(1.0, f64::max);
+    let real_tol = 1e-10 * scale;
+    let q_part = |v: &DVector<C64>| {
+        let q = v.rows(0, n).into_owned();
+        let norm = q.norm();
+        if norm > 0.0 { q / Complex::new(norm, 0.0) } else { q }
+    };
+    let mut full = Vec::with_capacity(n);
+    let mut real_roots: Vec<(f64, DVector<C64>)> = Vec::new();
+    for (l, v) in lambda.iter().zip(&vectors) {
+        if l.im > real_tol {
+            full.push(state_mode(*l, None, q_part(v)));
+        } else if l.im.abs() <= real_tol {
+            real_roots.push((l.re, q_part(v)));
+        }
+    }
+    // Pair real roots by shape similarity, most similar first.
+    while real_roots.len() >= 2 {
+        let mut best = (0, 1, -1.0);
+        for i in 0..real_roots.len() {
+            for j in (i + 1)..real_roots.len() {
+                let s = mac(&real_roots[i].1, &real_roots[j].1);
+                if s > best.2 {
+                    best = (i, j, s);
+                }
+            }
+        }
+        let (i, j, _) = best;
+        let b = real_roots.remove(j);
+        let a = real_roots.remove(i);
+        let (hi, lo) = if a.0 >= b.0 { (a, b) } else { (b, a) };
+        full.push(state_mode(Complex::new(hi.0, 0.0), Some(lo.0), hi.1));
+    }
+    if let Some((root, shape)) = real_roots.pop() {
+        full.push(state_mode(Complex::new(root, 0.0), None, shape));
+    }
+    full.sort_by(|a, b| natural_rad_s(a).total_cmp(&natural_rad_s(b)));
+    mark_rigid(&mut full, rigid_count, |s| participation(&s.shape), |s, k| s.kind = k);
+    Ok(FrozenModes {
+        k_diagonal,
+        m_diagonal,
+        diagonal_hz,
+        undamped,
+        full,
+    })
+}
+
+/// |λ| of a complex pair, √|r₁r₂| of a real pair (rad/s): the ordering key.
+fn natural_rad_s(m: &StateMode) -> f64 {
+    match m.partner_root {
+        Some(other) => (m.eigenvalue.re * other).abs().sqrt(),
+        None => m.eigenvalue.norm(),
+    }
+}
+
+fn state_mode(eigenvalue: C64, partner_root: Option<f64>, shape: DVector<C64>) -> StateMode {
+    let norm = eigenvalue.norm();
+    StateMode {
+        eigenvalue,
+        partner_root,
+        frequency_hz: eigenvalue.im.abs() / std::f64::consts::TAU,
+        growth_rate_1_s: eigenvalue.re,
+        damping_ratio: if norm > 0.0 { -eigenvalue.re / norm } else { 0.0 },
+        shape,
+        kind: ModeKind::Elastic,
+    }
+}
+
+/// Share of the kinetic energy qᴴMq that sits in the first `rigid_count` coordinates.
+fn rigid_participation(mass: &DMatrix<f64>, shape: &DVector<C64>, rigid_count: usize) -> f64 {
+    if rigid_count == 0 {
+        return 0.0;
+    }
+    let mc = mass.map(|x| Complex::new(x, 0.0));
+    let total = shape.dotc(&(&mc * shape)).re;
+    let r = shape.rows(0, rigid_count).into_owned();
+    let rr = mc.view((0, 0), (rigid_count, rigid_count)).into_owned();
+    let rigid = r.dotc(&(&rr * &r)).re;
+    if total > 0.0 { rigid / total } else { 0.0 }
+}
+
+fn mark_rigid<T>(modes: &mut [T], rigid_count: usize, score: impl Fn(&T) -> f64, set: impl Fn(&mut T, ModeKind)) {
+    if rigid_count == 0 {
+        return;
+    }
+    let mut order: Vec<(usize, f64)> = modes.iter().map(&score).enumerate().collect();
+    order.sort_by(|a, b| b.1.total_cmp(&a.1));
+    for &(index, _) in order.iter().take(rigid_count) {
+        set(&mut modes[index], ModeKind::Rigid);
+    }
+}

@@ -1,0 +1,154 @@
+//! What the flight loop tells the outside world: the observer trait and its records.
+//!
+//! The loop calls an observer at each output sample, at each tracking instant and at each event;
+//! recorders (MCAP, Rerun) and summaries implement it. Records borrow from the loop: an
+//! observer that keeps data must copy it (and should keep no history: memory stays flat).
+
+use crate::basis::Basis;
+use crate::modal::{C64, ModeKind};
+use crate::vehicle::Vehicle;
+use nalgebra::DVector;
+use serde::Serialize;
+use trajectory::FlightState;
+
+/// Error an observer returns; the loop stops and reports it.
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Constant facts of a run, given once before the first sample.
+pub struct RunContext<'a> {
+    /// Scenario name (file stem).
+    pub scenario_name: &'a str,
+    /// The scenario file's text, so a recording says what produced it.
+    pub scenario_toml: &'a str,
+    /// The vehicle.
+    pub vehicle: &'a Vehicle,
+    /// The Galerkin basis: y(x, t) = Σⱼ qⱼ(t) φⱼ(x).
+    pub basis: &'a Basis,
+    /// Fuel region names, in the order of [`FlightState::fuel_kg_m`].
+    pub fuel_regions: &'a [String],
+    /// x positions (m) at which [`ResponseSample::temperature_k`] is given.
+    pub temperature_x_m: &'a [f64],
+    /// Planned end of the run (s).
+    pub t_end_s: f64,
+    /// Output sample rate of the response (Hz).
+    pub response_rate_hz: f64,
+    /// Tracking rate of the frozen-time modes (Hz).
+    pub tracking_rate_hz: f64,
+}
+
+/// The structural response at one output sample.
+pub struct ResponseSample<'a> {
+    /// Simulation time (s).
+    pub t_s: f64,
+    /// Output sample index: t = index / response_rate (exact integer clock).
+    pub index: u64,
+    /// Flight state at t.
+    pub flight: &'a FlightState,
+    /// Generalised coordinates of the normalised state (‖z‖ = 1, z = [Ω₀∘q, q̇]).
+    pub q: &'a [f64],
+    /// Their rates (1/s).
+    pub q_dot: &'a [f64],
+    /// Log-amplification g(t) = ln(‖z(t)‖/‖z(0)‖); the physical state is e^g times q.
+    pub log_growth: f64,
+    /// Finite-time growth rate dg/dt over a window of a few mode-1 periods (1/s).
+    pub growth_rate_1_s: f64,
+    /// Temperature T(x) (K) at [`RunContext::temperature_x_m`].
+    pub temperature_k: &'a [f64],
+}
+
+/// One tracked mode at one tracking instant: the three metrics of DESIGN.md §4.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrackedMode {
+    /// Mode number (1 = lowest elastic mode at the start), kept through crossings.
+    pub mode: usize,
+    /// Rigid or elastic.
+    pub kind: ModeKind,
+    /// Paper's metric √(Kⱼⱼ/Mⱼⱼ)/2π of basis function j (Hz); NaN-free, 0 where Kⱼⱼ ≤ 0.
+    pub diagonal_hz: f64,
+    /// From the eigenvalue of M⁻¹K matched to this mode (Hz).
+    pub undamped_hz: f64,
+    /// ω/2π of the full model (Hz).
+    pub frequency_hz: f64,
+    /// σ of the full model (1/s).
+    pub growth_rate_1_s: f64,
+    /// ζ = −σ/|λ|.
+    pub damping_ratio: f64,
+    /// MAC with this mode's previous shape (1 = identical, 1 at the first instant).
+    pub match_quality: f64,
+    /// q-part of the eigenvector (unit norm).
+    #[serde(skip)]
+    pub shape: DVector<C64>,
+}
+
+/// The frozen-time modes at one tracking instant.
+pub struct ModesSample<'a> {
+    /// Simulation time (s).
+    pub t_s: f64,
+    /// Tracking instant index: t = index / tracking_rate.
+    pub index: u64,
+    /// Flight state at t.
+    pub flight: &'a FlightState,
+    /// Tracked modes, by mode number.
+    pub modes: &'a [TrackedMode],
+    /// Kⱼⱼ per basis function.
+    pub k_diagonal: &'a [f64],
+    /// Mⱼⱼ per basis function.
+    pub m_diagonal: &'a [f64],
+}
+
+/// What happened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EventKind {
+    /// g(t) reached ln(threshold).
+    Onset,
+    /// ∫ max σ dt reached ln(threshold).
+    FrozenPrediction,
+    /// M⁻¹K has a real eigenvalue ≤ 0.
+    Divergence,
+    /// K(1,1) ≤ 0 (the paper's critical speed).
+    StiffnessCritical,
+    /// A fuel region burnt out.
+    Burnout,
+    /// A whole Mach number passed.
+    MachMilestone,
+}
+
+/// An event at its time.
+#[derive(Clone, Debug, Serialize)]
+pub struct FlightEvent {
+    /// When (s).
+    pub t_s: f64,
+    /// Mach then.
+    pub mach: f64,
+    /// Speed then (m/s).
+    pub speed_m_s: f64,
+    /// What.
+    pub kind: EventKind,
+    /// A sentence for logs.
+    pub message: String,
+}
+
+/// The observer of a flight. Every method has a no-op default.
+pub trait FlightObserver {
+    /// Once, before the first sample.
+    fn start(&mut self, _context: &RunContext<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+    /// At each output sample.
+    fn response(&mut self, _sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+    /// At each tracking instant.
+    fn modes(&mut self, _sample: &ModesSample<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+    /// At each event, in time order.
+    fn event(&mut self, _event: &FlightEvent) -> Result<(), ObserverError> {
+        Ok(())
+    }
+    /// Once at the end (complete, interrupted or failed): finalise files here.
+    fn finish(&mut self, _summary: &serde_json::Value) -> Result<(), ObserverError> {
+        Ok(())
+    }
+}

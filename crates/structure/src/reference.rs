@@ -1,0 +1,51 @@
+//! Reference problems shared by tests, benches and examples.
+
+use crate::assembly::{LoadState, TemperatureProfile};
+use crate::vehicle::Vehicle;
+use std::path::Path;
+use std::sync::Arc;
+use trajectory::thermal::{RECONSTRUCTED_TABLES, T_REF_K, reconstructed_profile};
+
+/// The paper's speed of sound: Mach = v / 340 m/s reproduces its Ma 5.4 (DESIGN.md §6).
+pub const PAPER_SPEED_OF_SOUND_M_S: f64 = 340.0;
+
+/// The paper's fuel load on segments a and b (kg/m), §2.
+pub const PAPER_FUEL_KG_M: f64 = 250.8;
+
+/// A uniform beam with EI = ρA = l = 1 (a solid 1 × 1 square, E = 12, ρ* = 1), no fuel.
+pub fn uniform_beam() -> Vehicle {
+    let text = r#"name = "uniform beam EI = rhoA = l = 1"
+[material]
+youngs_modulus_pa = 12.0
+density_kg_m3 = 1.0
+[[segment]]
+name = "beam"
+length_m = 1.0
+section = { shape = "square_tube", side_m = 1.0, wall_m = 0.5 }
+"#;
+    Vehicle::from_toml_str(text, Path::new("reference::uniform_beam")).expect("valid reference vehicle")
+}
+
+/// The reconstructed Ma 2 and Ma 4 temperature rises from the DESIGN.md §6 formula itself
+/// (not the tables): ΔT = mean of windward and leeward − T_ref.
+pub fn formula_profiles() -> Vec<TemperatureProfile> {
+    RECONSTRUCTED_TABLES
+        .iter()
+        .map(|&(_, t_max_k, _)| {
+            TemperatureProfile::Function(Arc::new(move |x_over_l| {
+                let (windward, leeward) = reconstructed_profile(t_max_k, x_over_l);
+                0.5 * (windward + leeward) - T_REF_K
+            }))
+        })
+        .collect()
+}
+
+/// Load state of the default vehicle at a Mach number (340 m/s), acceleration and fuel.
+pub fn x51a_load(mach: f64, accel_m_s2: f64, fuel_kg_m: f64, thermal_weights: Vec<f64>) -> LoadState {
+    LoadState {
+        speed_m_s: mach * PAPER_SPEED_OF_SOUND_M_S,
+        accel_m_s2,
+        fuel_kg_m: vec![fuel_kg_m],
+        thermal_weights,
+    }
+}

@@ -1,0 +1,572 @@
+//! Vehicle description: segments along x (aft end x = 0 to nose x = l), their sections,
+//! materials and fuel regions. Read from TOML (`assets/vehicles/*.toml`) and validated.
+//!
+//! Mass per length ρ(x) = ρ*·A(x) + Σᵣ fᵣ·χᵣ(x), where χᵣ is 1 on the segments of fuel region r.
+//! Within a segment A and I are smooth (constant, or polynomial in x); they may jump between
+//! segments, and those jumps become point terms of ρ_x.
+
+use crate::error::StructureError;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A vehicle file as written.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleConfig {
+    /// Human-readable name.
+    pub name: String,
+    /// Default material of every segment.
+    pub material: MaterialConfig,
+    /// Segments from the aft end (x = 0) to the nose (x = l).
+    pub segment: Vec<SegmentConfig>,
+    /// Fuel regions.
+    #[serde(default)]
+    pub fuel: Vec<FuelConfig>,
+}
+
+/// Material constants; E(T) = E₀(1 + α_E (T − T_ref)) (paper Eq. 6).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialConfig {
+    /// E₀ at the reference temperature (Pa).
+    pub youngs_modulus_pa: f64,
+    /// ρ* (kg/m³).
+    pub density_kg_m3: f64,
+    /// α_E (1/K), usually negative (softening).
+    #[serde(default)]
+    pub thermoelastic_coefficient_1_k: f64,
+}
+
+/// One segment.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentConfig {
+    /// Name, used by fuel regions.
+    pub name: String,
+    /// Length along x (m).
+    pub length_m: f64,
+    /// Cross-section.
+    pub section: SectionConfig,
+    /// Material, if not the vehicle's default.
+    #[serde(default)]
+    pub material: Option<MaterialConfig>,
+}
+
+/// Cross-section shapes. Bending is in the plane of the height.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SectionConfig {
+    /// Thin or thick circular tube.
+    CircularTube {
+        /// Outer diameter (m).
+        outer_diameter_m: f64,
+        /// Wall thickness (m), at most half the diameter.
+        wall_m: f64,
+    },
+    /// Rectangular tube.
+    RectangularTube {
+        /// Width, out of the bending plane (m).
+        width_m: f64,
+        /// Height, in the bending plane (m).
+        height_m: f64,
+        /// Wall thickness (m).
+        wall_m: f64,
+    },
+    /// Square tube.
+    SquareTube {
+        /// Side (m).
+        side_m: f64,
+        /// Wall thickness (m).
+        wall_m: f64,
+    },
+    /// A and I vary linearly from the end of the previous segment to the start of the next.
+    Blend,
+    /// Rectangular tube whose height varies linearly along the segment (a wedge).
+    TaperedBox {
+        /// Width (m).
+        width_m: f64,
+        /// Height at the aft end of the segment (m).
+        height_start_m: f64,
+        /// Height at the forward end of the segment (m).
+        height_end_m: f64,
+        /// Wall thickness (m).
+        wall_m: f64,
+    },
+}
+
+/// A fuel region: initial fuel mass per length on a set of segments.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FuelConfig {
+    /// Name, used by the flight's burn schedule.
+    pub name: String,
+    /// Segment names.
+    pub segments: Vec<String>,
+    /// Initial fuel per length (kg/m).
+    pub initial_kg_m: f64,
+}
+
+/// Section properties at one point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SectionProperties {
+    /// Area A (m²).
+    pub area_m2: f64,
+    /// dA/dx (m).
+    pub area_slope_m: f64,
+    /// Second moment of area I (m⁴).
+    pub second_moment_m4: f64,
+}
+
+/// The geometry of a segment once blends are resolved.
+#[derive(Clone, Debug, PartialEq)]
+enum Geometry {
+    /// A, I constant.
+    Constant { area_m2: f64, second_moment_m4: f64 },
+    /// A, I linear from start to end.
+    Linear {
+        area_m2: [f64; 2],
+        second_moment_m4: [f64; 2],
+    },
+    /// Rectangular tube of linearly varying height.
+    TaperedBox {
+        width_m: f64,
+        height_m: [f64; 2],
+        wall_m: f64,
+    },
+}
+
+/// A validated segment.
+#[derive(Clone, Debug)]
+pub struct Segment {
+    /// Name.
+    pub name: String,
+    /// Aft end (m).
+    pub x_start_m: f64,
+    /// Forward end (m).
+    pub x_end_m: f64,
+    /// Material.
+    pub material: MaterialConfig,
+    geometry: Geometry,
+}
+
+/// A validated fuel region.
+#[derive(Clone, Debug)]
+pub struct FuelRegion {
+    /// Name.
+    pub name: String,
+    /// Indices into [`Vehicle::segments`].
+    pub segments: Vec<usize>,
+    /// Initial fuel per length (kg/m).
+    pub initial_kg_m: f64,
+}
+
+/// A validated vehicle.
+#[derive(Clone, Debug)]
+pub struct Vehicle {
+    /// Name.
+    pub name: String,
+    /// Where it was read from (for messages).
+    pub source: PathBuf,
+    /// Segments, aft first, contiguous from 0 to l.
+    pub segments: Vec<Segment>,
+    /// Fuel regions.
+    pub fuel_regions: Vec<FuelRegion>,
+}
+
+fn rectangular_tube(width: f64, height: f64, wall: f64) -> (f64, f64) {
+    let (bi, hi) = (width - 2.0 * wall, height - 2.0 * wall);
+    let area = width * height - bi * hi;
+    let second_moment = (width * height.powi(3) - bi * hi.powi(3)) / 12.0;
+    (area, second_moment)
+}
+
+fn circular_tube(outer: f64, wall: f64) -> (f64, f64) {
+    let inner = outer - 2.0 * wall;
+    let area = std::f64::consts::PI / 4.0 * (outer.powi(2) - inner.powi(2));
+    let second_moment = std::f64::consts::PI / 64.0 * (outer.powi(4) - inner.powi(4));
+    (area, second_moment)
+}
+
+impl Geometry {
+    fn at(&self, xi: f64, length_m: f64) -> SectionProperties {
+        match *self {
+            Geometry::Constant {
+                area_m2,
+                second_moment_m4,
+            } => SectionProperties {
+                area_m2,
+                area_slope_m: 0.0,
+                second_moment_m4,
+            },
+            Geometry::Linear {
+                area_m2: a,
+                second_moment_m4: i,
+            } => SectionProperties {
+                area_m2: a[0] + xi * (a[1] - a[0]),
+                area_slope_m: (a[1] - a[0]) / length_m,
+                second_moment_m4: i[0] + xi * (i[1] - i[0]),
+            },
+            Geometry::TaperedBox {
+                width_m,
+                height_m: h,
+                wall_m,
+            } => {
+                let height = h[0] + xi * (h[1] - h[0]);
+                let (area_m2, second_moment_m4) = rectangular_tube(width_m, height, wall_m);
+                // A = 2t(b + h) − 4t², so dA/dx = 2t·dh/dx.
+                SectionProperties {
+                    area_m2,
+                    area_slope_m: 2.0 * wall_m * (h[1] - h[0]) / length_m,
+                    second_moment_m4,
+                }
+            }
+        }
+    }
+}
+
+impl Segment {
+    /// Section properties at x inside the segment (clamped to it).
+    pub fn section_at(&self, x_m: f64) -> SectionProperties {
+        let length = self.x_end_m - self.x_start_m;
+        let xi = ((x_m - self.x_start_m) / length).clamp(0.0, 1.0);
+        self.geometry.at(xi, length)
+    }
+
+    /// Structural mass per length ρ*·A at x (kg/m).
+    pub fn structural_kg_m(&self, x_m: f64) -> f64 {
+        self.material.density_kg_m3 * self.section_at(x_m).area_m2
+    }
+}
+
+fn check_positive(file: &Path, key: &str, value: f64) -> Result<(), StructureError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(StructureError::invalid(
+            file,
+            key,
+            value,
+            "must be a finite number > 0",
+        ))
+    }
+}
+
+fn check_wall(file: &Path, key: &str, wall: f64, smallest_side: f64) -> Result<(), StructureError> {
+    check_positive(file, key, wall)?;
+    if wall > 0.5 * smallest_side {
+        return Err(StructureError::invalid(
+            file,
+            key,
+            wall,
+            format!(
+                "must be in (0, {}] m: at most half the smallest outer dimension",
+                0.5 * smallest_side
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn check_material(file: &Path, key: &str, m: &MaterialConfig) -> Result<(), StructureError> {
+    check_positive(file, &format!("{key}.youngs_modulus_pa"), m.youngs_modulus_pa)?;
+    check_positive(file, &format!("{key}.density_kg_m3"), m.density_kg_m3)?;
+    let alpha = m.thermoelastic_coefficient_1_k;
+    if !alpha.is_finite() || alpha.abs() >= 1e-2 {
+        return Err(StructureError::invalid(
+            file,
+            format!("{key}.thermoelastic_coefficient_1_k"),
+            alpha,
+            "must be a finite number in (-0.01, 0.01) 1/K",
+        ));
+    }
+    Ok(())
+}
+
+impl Vehicle {
+    /// Read and validate a vehicle file.
+    pub fn from_file(path: &Path) -> Result<Self, StructureError> {
+        let text = std::fs::read_to_string(path).map_err(|source| StructureError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// Parse and validate TOML text; `source` names it in messages.
+    pub fn from_toml_str(text: &str, source: &Path) -> Result<Self, StructureError> {
+        let config: VehicleConfig = toml::from_str(text).map_err(|e| StructureError::Parse {
+            file: source.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Self::from_config(&config, source)
+    }
+
+    /// Validate a parsed configuration.
+    pub fn from_config(config: &VehicleConfig, source: &Path) -> Result<Self, StructureError> {
+        let file = source;
+        check_material(file, "material", &config.material)?;
+        if config.segment.is_empty() {
+            return Err(StructureError::invalid(
+                file,
+                "segment",
+                "[]",
+                "at least one [[segment]]",
+            ));
+        }
+        // First pass: explicit geometries; blends resolved after.
+        let mut geometries: Vec<Option<Geometry>> = Vec::new();
+        for (k, seg) in config.segment.iter().enumerate() {
+            let key = format!("segment[{k}]");
+            check_positive(file, &format!("{key}.length_m"), seg.length_m)?;
+            if let Some(m) = &seg.material {
+                check_material(file, &format!("{key}.material"), m)?;
+            }
+            if config.segment[..k].iter().any(|s| s.name == seg.name) {
+                return Err(StructureError::invalid(
+                    file,
+                    format!("{key}.name"),
+                    format!("{:?}", seg.name),
+                    "segment names must be unique",
+                ));
+            }
+            let skey = format!("{key}.section");
+            let geometry = match seg.section {
+                SectionConfig::CircularTube {
+                    outer_diameter_m,
+                    wall_m,
+                } => {
+                    check_positive(file, &format!("{skey}.outer_diameter_m"), outer_diameter_m)?;
+                    check_wall(file, &format!("{skey}.wall_m"), wall_m, outer_diameter_m)?;
+                    let (area_m2, second_moment_m4) = circular_tube(outer_diameter_m, wall_m);
+                    Some(Geometry::Constant {
+                        area_m2,
+                        second_moment_m4,
+                    })
+                }
+                SectionConfig::RectangularTube {
+                    width_m,
+                    height_m,
+                    wall_m,
+                } => {
+                    check_positive(file, &format!("{skey}.width_m"), width_m)?;
+                    check_positive(file, &format!("{skey}.height_m"), height_m)?;
+                    check_wall(file, &format!("{skey}.wall_m"), wall_m, width_m.min(height_m))?;
+                    let (area_m2, second_moment_m4) = rectangular_tube(width_m, height_m, wall_m);
+                    Some(Geometry::Constant {
+                        area_m2,
+                        second_moment_m4,
+                    })
+                }
+                SectionConfig::SquareTube { side_m, wall_m } => {
+                    check_positive(file, &format!("{skey}.side_m"), side_m)?;
+                    check_wall(file, &format!("{skey}.wall_m"), wall_m, side_m)?;
+                    let (area_m2, second_moment_m4) = rectangular_tube(side_m, side_m, wall_m);
+                    Some(Geometry::Constant {
+                        area_m2,
+                        second_moment_m4,
+                    })
+                }
+                SectionConfig::TaperedBox {
+                    width_m,
+                    height_start_m,
+                    height_end_m,
+                    wall_m,
+                } => {
+                    check_positive(file, &format!("{skey}.width_m"), width_m)?;
+                    check_positive(file, &format!("{skey}.height_start_m"), height_start_m)?;
+                    check_positive(file, &format!("{skey}.height_end_m"), height_end_m)?;
+                    let smallest = width_m.min(height_start_m).min(height_end_m);
+                    check_wall(file, &format!("{skey}.wall_m"), wall_m, smallest)?;
+                    Some(Geometry::TaperedBox {
+                        width_m,
+                        height_m: [height_start_m, height_end_m],
+                        wall_m,
+                    })
+                }
+                SectionConfig::Blend => None,
+            };
+            geometries.push(geometry);
+        }
+        let mut segments = Vec::with_capacity(config.segment.len());
+        let mut x = 0.0;
+        for (k, seg) in config.segment.iter().enumerate() {
+            let key = format!("segment[{k}].section");
+            let length = seg.length_m;
+            let geometry = match &geometries[k] {
+                Some(g) => g.clone(),
+                None => {
+                    let neighbour = |j: Option<usize>| j.and_then(|j| geometries.get(j).cloned().flatten());
+                    let (Some(before), Some(after)) =
+                        (neighbour(k.checked_sub(1)), neighbour(Some(k + 1)))
+                    else {
+                        return Err(StructureError::invalid(
+                            file,
+                            format!("{key}.shape"),
+                            "\"blend\"",
+                            "a blend needs a non-blend segment on both sides",
+                        ));
+                    };
+                    let prev_len = config.segment[k - 1].length_m;
+                    let next_len = config.segment[k + 1].length_m;
+                    let start = before.at(1.0, prev_len);
+                    let end = after.at(0.0, next_len);
+                    Geometry::Linear {
+                        area_m2: [start.area_m2, end.area_m2],
+                        second_moment_m4: [start.second_moment_m4, end.second_moment_m4],
+                    }
+                }
+            };
+            segments.push(Segment {
+                name: seg.name.clone(),
+                x_start_m: x,
+                x_end_m: x + length,
+                material: seg.material.unwrap_or(config.material),
+                geometry,
+            });
+            x += length;
+        }
+        let mut fuel_regions = Vec::with_capacity(config.fuel.len());
+        for (k, fuel) in config.fuel.iter().enumerate() {
+            let key = format!("fuel[{k}]");
+            if !(fuel.initial_kg_m.is_finite() && fuel.initial_kg_m >= 0.0) {
+                return Err(StructureError::invalid(
+                    file,
+                    format!("{key}.initial_kg_m"),
+                    fuel.initial_kg_m,
+                    "must be a finite number >= 0 kg/m",
+                ));
+            }
+            if config.fuel[..k].iter().any(|f| f.name == fuel.name) {
+                return Err(StructureError::invalid(
+                    file,
+                    format!("{key}.name"),
+                    format!("{:?}", fuel.name),
+                    "fuel region names must be unique",
+                ));
+            }
+            let mut indices = Vec::new();
+            for (s, name) in fuel.segments.iter().enumerate() {
+                let Some(index) = segments.iter().position(|seg| &seg.name == name) else {
+                    let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
+                    return Err(StructureError::invalid(
+                        file,
+                        format!("{key}.segments[{s}]"),
+                        format!("{name:?}"),
+                        format!("one of the segment names {names:?}"),
+                    ));
+                };
+                if !indices.contains(&index) {
+                    indices.push(index);
+                }
+            }
+            if indices.is_empty() {
+                return Err(StructureError::invalid(
+                    file,
+                    format!("{key}.segments"),
+                    "[]",
+                    "at least one segment name",
+                ));
+            }
+            fuel_regions.push(FuelRegion {
+                name: fuel.name.clone(),
+                segments: indices,
+                initial_kg_m: fuel.initial_kg_m,
+            });
+        }
+        Ok(Self {
+            name: config.name.clone(),
+            source: source.to_path_buf(),
+            segments,
+            fuel_regions,
+        })
+    }
+
+    /// Length l (m).
+    pub fn length_m(&self) -> f64 {
+        self.segments.last().map_or(0.0, |s| s.x_end_m)
+    }
+
+    /// Index of the segment containing x (the forward one at a boundary).
+    pub fn segment_index_at(&self, x_m: f64) -> usize {
+        self.segments
+            .iter()
+            .position(|s| x_m < s.x_end_m)
+            .unwrap_or(self.segments.len() - 1)
+    }
+
+    /// Segment boundaries, 0 and l included.
+    pub fn breakpoints_m(&self) -> Vec<f64> {
+        let mut points = vec![0.0];
+        points.extend(self.segments.iter().map(|s| s.x_end_m));
+        points
+    }
+
+    /// Initial fuel per region (kg/m).
+    pub fn initial_fuel_kg_m(&self) -> Vec<f64> {
+        self.fuel_regions.iter().map(|r| r.initial_kg_m).collect()
+    }
+
+    /// Fuel regions as (name, initial kg/m), the form the trajectory takes.
+    pub fn fuel_region_list(&self) -> Vec<(String, f64)> {
+        self.fuel_regions
+            .iter()
+            .map(|r| (r.name.clone(), r.initial_kg_m))
+            .collect()
+    }
+
+    /// The built-in default vehicle (DESIGN.md §7), the same as `assets/vehicles/x51a.toml`.
+    pub fn x51a() -> Self {
+        let text = include_str!("../../../assets/vehicles/x51a.toml");
+        Self::from_toml_str(text, Path::new("assets/vehicles/x51a.toml"))
+            .expect("the bundled default vehicle is valid")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_vehicle_geometry() {
+        let v = Vehicle::x51a();
+        assert_eq!(v.length_m(), 8.0);
+        // a: π/4 (0.8² − 0.64²) = 0.180956 m² (closed form of the tube)
+        let a = v.segments[0].section_at(1.0);
+        assert!((a.area_m2 - std::f64::consts::PI / 4.0 * (0.64 - 0.4096)).abs() < 1e-12);
+        // c: 0.8² − 0.7² = 0.15 m²
+        let c = v.segments[2].section_at(5.0);
+        assert!((c.area_m2 - 0.15).abs() < 1e-12);
+        // b blends a → c linearly: midpoint area is the mean.
+        let b = v.segments[1].section_at(2.75);
+        assert!((b.area_m2 - 0.5 * (a.area_m2 + c.area_m2)).abs() < 1e-12);
+        // d at the nose: 0.8 × 0.16 with wall 0.08 is solid, A = 0.128 m².
+        let d = v.segments[3].section_at(8.0);
+        assert!((d.area_m2 - 0.128).abs() < 1e-12);
+        assert_eq!(v.fuel_regions[0].segments, vec![0, 1]);
+    }
+
+    #[test]
+    fn bad_values_name_file_key_and_range() {
+        let good = include_str!("../../../assets/vehicles/x51a.toml");
+        let cases = [
+            ("length_m = 2.0", "length_m = -2.0", "segment[0].length_m"),
+            ("youngs_modulus_pa = 100e9", "youngs_modulus_pa = 0.0", "material.youngs_modulus_pa"),
+            ("wall_m = 0.05", "wall_m = 0.5", "segment[2].section.wall_m"),
+            ("initial_kg_m = 250.8", "initial_kg_m = -1.0", "fuel[0].initial_kg_m"),
+        ];
+        for (from, to, key) in cases {
+            assert!(good.contains(from), "fixture lost {from}");
+            let text = good.replacen(from, to, 1);
+            let err = Vehicle::from_toml_str(&text, Path::new("v.toml"))
+                .expect_err(to)
+                .to_string();
+            assert!(err.contains("v.toml") && err.contains(key), "{err}");
+            assert!(err.contains("must"), "{err}");
+        }
+        let unknown = good.replacen("wall_m = 0.05", "wall_m = 0.05\nthickness = 1", 1);
+        let err = Vehicle::from_toml_str(&unknown, Path::new("v.toml"))
+            .expect_err("unknown key")
+            .to_string();
+        assert!(err.contains("v.toml") && err.contains("thickness"), "{err}");
+    }
+}

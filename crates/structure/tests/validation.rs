@@ -1,0 +1,250 @@
+//! Validation of the structural model against closed forms and the paper (issue 2).
+
+use nalgebra::DMatrix;
+use structure::reference::{PAPER_FUEL_KG_M, formula_profiles, uniform_beam, x51a_load};
+use structure::tracking::ModeTracker;
+use structure::*;
+
+fn paper_model(n: usize, profiles: Vec<TemperatureProfile>) -> StructuralModel {
+    StructuralModel::new(&Vehicle::x51a(), ModelSwitches::default(), n, profiles)
+}
+
+fn rel_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).norm() / a.norm().max(b.norm()).max(f64::MIN_POSITIVE)
+}
+
+/// ∫φᵢφⱼ dx = (l/4)δᵢⱼ for the paper's normalisation φ(0) = 1 (the textbook modes with φ(0) = 2
+/// have ∫φ² = l; Blevins 1979, Table 8-1). 1e-10 relative: quadrature and round-off are ~1e-13.
+#[test]
+fn basis_is_orthogonal_to_40_modes() {
+    let mut beam = uniform_beam();
+    // Stretch to 8 m so the test is not special to l = 1.
+    beam.segments[0].x_end_m = 8.0;
+    let model = StructuralModel::new(&beam, ModelSwitches::default(), 40, vec![]);
+    let m = model.assemble(&LoadState::default()).mass;
+    for i in 0..40 {
+        assert!((m[(i, i)] - 2.0).abs() < 1e-10 * 2.0, "M[{i},{i}] = {}", m[(i, i)]);
+        for j in 0..40 {
+            if i != j {
+                assert!(m[(i, j)].abs() < 1e-10 * 2.0, "M[{i},{j}] = {:e}", m[(i, j)]);
+            }
+        }
+    }
+}
+
+/// Uniform beam, EI = ρA = l = 1, at rest: ωⱼ = (λⱼl)² exactly (the basis is its eigenbasis).
+#[test]
+fn uniform_beam_frequencies_are_lambda_l_squared() {
+    let model = StructuralModel::new(&uniform_beam(), ModelSwitches::default(), 6, vec![]);
+    let modes = analyze(&model.assemble(&LoadState::default()), 0, 0.0).expect("analysis");
+    for (j, mode) in modes.undamped.iter().enumerate() {
+        let expected = model.basis().eigenvalue_lengths()[j].powi(2);
+        let omega = mode.eigenvalue.re.sqrt();
+        assert!((omega - expected).abs() < 1e-9 * expected, "mode {}: {omega} vs {expected}", j + 1);
+    }
+}
+
+/// DESIGN.md §8: with γ = v·l·√(ρA/EI), the paper's projection of the v² term makes the
+/// undamped first mode diverge at γ = 2π (the Galerkin value converges from above; with 10
+/// modes it is within 2e-5, so 1e-3 leaves room without hiding an error of the term).
+#[test]
+fn uniform_beam_diverges_at_gamma_two_pi() {
+    let model = StructuralModel::new(&uniform_beam(), ModelSwitches::default(), 10, vec![]);
+    let divergent = |gamma: f64| {
+        let load = LoadState {
+            speed_m_s: gamma,
+            ..Default::default()
+        };
+        analyze(&model.assemble(&load), 0, 0.0).expect("analysis").is_divergent()
+    };
+    let (mut lo, mut hi) = (5.0, 7.0);
+    assert!(!divergent(lo) && divergent(hi));
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if divergent(mid) { hi = mid } else { lo = mid }
+    }
+    let tau = std::f64::consts::TAU;
+    assert!((hi - tau).abs() < 1e-3 * tau, "gamma_div = {hi}");
+}
+
+/// C + Cᵀ = 2v[ρφᵢφⱼ]₀ˡ (DESIGN.md §3): holds only if the point terms of ρ_x at the section
+/// jump (x = 6 m) and the fuel edge (x = 3.5 m) are right. 1e-9 relative: both sides are sums
+/// of O(1) terms computed to ~1e-13.
+#[test]
+fn damping_symmetric_part_is_the_boundary_term() {
+    let model = paper_model(10, vec![]);
+    for fuel in [PAPER_FUEL_KG_M, 100.0, 0.0] {
+        let load = x51a_load(3.0, 0.0, fuel, vec![]);
+        let c = model.assemble(&load).damping;
+        let lhs = &c + c.transpose();
+        let rhs = 2.0 * load.speed_m_s * model.boundary_matrix(&load);
+        assert!(rel_diff(&lhs, &rhs) < 1e-9, "fuel {fuel}: {}", rel_diff(&lhs, &rhs));
+    }
+    // Without the point terms the identity would fail by O(1): the fuel edge alone carries
+    // Δρ = 250.8 kg/m against ρ(0) = 359 kg/m.
+}
+
+/// The affine decomposition equals direct quadrature of the total fields (1e-10 relative: the
+/// two differ only in the order of summation).
+#[test]
+fn affine_assembly_equals_direct_assembly() {
+    let mut seed = 12345u64;
+    let mut uniform = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for basis in [BasisKind::Paper, BasisKind::WithRigidModes] {
+        let switches = ModelConfig { basis, ..Default::default() }.switches();
+        let model = StructuralModel::new(&Vehicle::x51a(), switches, 8, formula_profiles());
+        for _ in 0..5 {
+            let load = LoadState {
+                speed_m_s: 2500.0 * uniform(),
+                accel_m_s2: 400.0 * uniform() - 100.0,
+                fuel_kg_m: vec![PAPER_FUEL_KG_M * uniform()],
+                thermal_weights: vec![uniform(), uniform()],
+            };
+            let (a, d) = (model.assemble(&load), model.assemble_direct(&load));
+            for (x, y, name) in [(&a.mass, &d.mass, "M"), (&a.damping, &d.damping, "C"), (&a.stiffness, &d.stiffness, "K")] {
+                assert!(rel_diff(x, y) < 1e-10, "{basis:?} {name}: {:e}", rel_diff(x, y));
+            }
+        }
+    }
+}
+
+/// Doubling the Gauss points per piece moves no matrix by more than 1e-12 relative.
+#[test]
+fn quadrature_is_converged() {
+    let vehicle = Vehicle::x51a();
+    let load = x51a_load(4.0, 200.0, 120.0, vec![0.0, 1.0]);
+    for n in [6, 40] {
+        let coarse = StructuralModel::new(&vehicle, ModelSwitches::default(), n, formula_profiles()).assemble(&load);
+        let fine = StructuralModel::with_refinement(&vehicle, ModelSwitches::default(), n, formula_profiles(), 2)
+            .assemble(&load);
+        for (x, y) in [(&coarse.mass, &fine.mass), (&coarse.damping, &fine.damping), (&coarse.stiffness, &fine.stiffness)] {
+            assert!(rel_diff(x, y) < 1e-12, "n = {n}: {:e}", rel_diff(x, y));
+        }
+    }
+}
+
+/// Paper §2.1: K(1,1) = 0 at "about Ma 5.4". We require the zero crossing between Ma 5.2 and
+/// 5.6 (the paper reads it off a plot; ±0.2 is its resolution).
+#[test]
+fn paper_critical_mach_of_k11() {
+    let model = paper_model(6, vec![]);
+    let k11 = |mach: f64| model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])).stiffness[(0, 0)];
+    assert!(k11(5.2) > 0.0, "K11(5.2) = {}", k11(5.2));
+    assert!(k11(5.6) < 0.0, "K11(5.6) = {}", k11(5.6));
+    // K(1,1) and K(2,2) fall with speed (Fig. 2).
+    let k22 = |mach: f64| model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])).stiffness[(1, 1)];
+    assert!(k11(1.0) < k11(0.0) && k11(3.0) < k11(1.0));
+    assert!(k22(1.0) < k22(0.0) && k22(3.0) < k22(1.0));
+}
+
+/// Paper §2.2 and conclusion (2): at v = 0, v̇ = 45 m/s², the diagonal f₁ rises by "about 65 Hz"
+/// from full to empty fuel. We require 60–70 Hz.
+#[test]
+fn paper_mass_loss_raises_f1_by_about_65_hz() {
+    let model = paper_model(6, vec![]);
+    let f1 = |fuel: f64| analyze(&model.assemble(&x51a_load(0.0, 45.0, fuel, vec![])), 0, 0.0).expect("analysis").diagonal_hz[0];
+    let rise = f1(0.0) - f1(PAPER_FUEL_KG_M);
+    assert!((60.0..=70.0).contains(&rise), "rise = {rise} Hz");
+}
+
+/// Paper §2.3: heating (Ma 2 and Ma 4 fields) lowers K(1,1), K(2,2) and f₁.
+#[test]
+fn paper_heating_lowers_stiffness_and_f1() {
+    let model = paper_model(6, formula_profiles());
+    for (mach, weights) in [(2.0, vec![1.0, 0.0]), (4.0, vec![0.0, 1.0])] {
+        let cold = model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![0.0, 0.0]));
+        let hot = model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, weights));
+        for j in 0..2 {
+            assert!(hot.stiffness[(j, j)] < cold.stiffness[(j, j)], "Ma {mach} K({j},{j})");
+        }
+        let f = |m: &SystemMatrices| analyze(m, 0, 0.0).expect("analysis").diagonal_hz[0];
+        assert!(f(&hot) < f(&cold), "Ma {mach}: f1 hot {} cold {}", f(&hot), f(&cold));
+    }
+}
+
+/// M is symmetric positive definite for every valid vehicle (random segments, sections, fuel).
+#[test]
+fn mass_matrix_is_spd_for_random_vehicles() {
+    use proptest::prelude::*;
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig { cases: 64, ..ProptestConfig::default() });
+    let segment = (0.2f64..3.0, 0u8..4, 0.05f64..1.2, 0.05f64..1.2, 0.05f64..0.5);
+    runner
+        .run(&(prop::collection::vec(segment, 1..5), 0.0f64..500.0), |(segments, fuel)| {
+            let mut text = String::from("name = \"random\"\n[material]\nyoungs_modulus_pa = 70e9\ndensity_kg_m3 = 2700.0\n");
+            for (k, &(len, shape, w, h, wall_frac)) in segments.iter().enumerate() {
+                let wall = wall_frac * w.min(h);
+                let section = match shape {
+                    0 => format!("{{ shape = \"circular_tube\", outer_diameter_m = {w}, wall_m = {wall} }}"),
+                    1 => format!("{{ shape = \"rectangular_tube\", width_m = {w}, height_m = {h}, wall_m = {wall} }}"),
+                    2 => format!("{{ shape = \"square_tube\", side_m = {w}, wall_m = {} }}", wall_frac * w),
+                    _ => format!("{{ shape = \"tapered_box\", width_m = {w}, height_start_m = {h}, height_end_m = {}, wall_m = {wall} }}", h.max(w)),
+                };
+                text.push_str(&format!("[[segment]]\nname = \"s{k}\"\nlength_m = {len}\nsection = {section}\n"));
+            }
+            text.push_str(&format!("[[fuel]]\nname = \"f\"\nsegments = [\"s0\"]\ninitial_kg_m = {fuel}\n"));
+            let vehicle = Vehicle::from_toml_str(&text, std::path::Path::new("random.toml")).expect("valid by construction");
+            for basis in [BasisKind::Paper, BasisKind::WithRigidModes] {
+                let switches = ModelConfig { basis, ..Default::default() }.switches();
+                let model = StructuralModel::new(&vehicle, switches, 6, vec![]);
+                let m = model.assemble(&LoadState { fuel_kg_m: vec![fuel], ..Default::default() }).mass;
+                prop_assert!(rel_diff(&m, &m.transpose()) < 1e-14);
+                let eig = m.symmetric_eigenvalues();
+                let (lo, hi) = (eig.min(), eig.max());
+                prop_assert!(lo > 1e-12 * hi, "min eigenvalue {lo} of {hi}");
+            }
+            Ok(())
+        })
+        .expect("M is SPD");
+}
+
+/// Two uncoupled modes whose frequencies cross: sorted by frequency they swap; the tracker
+/// keeps each one's number (its shape is the same basis vector before and after).
+#[test]
+fn tracking_keeps_identity_through_a_crossing() {
+    let mut tracker = ModeTracker::new();
+    for step in 0..=20 {
+        let s = step as f64 / 20.0;
+        let n = 3;
+        let mut m = SystemMatrices::zeros(n);
+        m.mass.fill_with_identity();
+        // k₁ rises from 1 to 9 through k₂ = 4; k₃ = 16 stays. A light gyroscopic C couples.
+        m.stiffness[(0, 0)] = 1.0 + 8.0 * s;
+        m.stiffness[(1, 1)] = 4.0;
+        m.stiffness[(2, 2)] = 16.0;
+        m.damping[(0, 2)] = 0.01;
+        m.damping[(2, 0)] = -0.01;
+        let frozen = analyze(&m, 0, s).expect("analysis");
+        let tracked = tracker.track(&frozen, 0);
+        let omega1 = (1.0 + 8.0 * s).sqrt();
+        assert!(
+            (tracked[0].frequency_hz * std::f64::consts::TAU - omega1).abs() < 1e-3,
+            "step {step}: mode 1 at {} rad/s, expected {omega1}",
+            tracked[0].frequency_hz * std::f64::consts::TAU
+        );
+        assert!((tracked[1].frequency_hz * std::f64::consts::TAU - 2.0).abs() < 1e-3, "step {step}: mode 2");
+        assert!(tracked[0].match_quality > 0.99 && tracked[1].match_quality > 0.99);
+        assert!((tracked[0].undamped_hz * std::f64::consts::TAU - omega1).abs() < 1e-9);
+    }
+}
+
+/// Along a speed sweep of the default vehicle, mode 1 turns from a complex pair into two real
+/// roots (Ma ≈ 4.7, paper model) and back; the tracker must keep modes 1 and 2 apart throughout.
+#[test]
+fn tracking_survives_complex_pair_turning_real() {
+    let model = paper_model(6, vec![]);
+    let mut tracker = ModeTracker::new();
+    let mut saw_real_pair = false;
+    for step in 0..=160 {
+        let mach = step as f64 * 0.05;
+        let frozen = analyze(&model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])), 0, mach).expect("analysis");
+        let tracked = tracker.track(&frozen, 0);
+        saw_real_pair |= tracked[0].frequency_hz == 0.0;
+        // Mode 2 stays the ~400 Hz bending mode, never the diverged mode 1.
+        assert!(tracked[1].frequency_hz > 250.0, "Ma {mach}: mode 2 at {} Hz", tracked[1].frequency_hz);
+        assert!(tracked.iter().all(|t| t.match_quality > 0.5), "Ma {mach}: {:?}", tracked.iter().map(|t| t.match_quality).collect::<Vec<_>>());
+    }
+    assert!(saw_real_pair, "the sweep should pass the divergence of mode 1");
+}
