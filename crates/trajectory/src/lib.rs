@@ -1,1 +1,86 @@
-//! Flight state over time.
+//! Flight state over time: speed, acceleration, Mach, fuel per region and the aerothermal
+//! temperature field of a slender vehicle (DESIGN.md §6). Knows nothing of the structure.
+//!
+//! # Model
+//!
+//! The ODE state is y = [v, d, f₁ … f_R, w₁ … w_S] (speed, distance, fuel per length of each
+//! region, lagged thermal weights):
+//!
+//! - v̇ = a(t) from a constant, a piecewise-constant schedule or a piecewise-linear table
+//!   (a = 0 after the last segment or table point); ḋ = v;
+//! - ḟ_r = −rate_r on [start_r, t_burnout,r), t_burnout,r = start_r + f_r(0)/rate_r, else 0,
+//!   so f_r(t) = f_r(0) − rate_r·(t − start_r)⁺ clamped at 0;
+//! - Mach = v / a_sound(t), a_sound constant (default 340 m/s) or [`us76`] at the altitude h(t);
+//! - T(x, t) = T_ref + Σ_s w_s(t)·ΔT_s(x): ΔT_s is the mean of the windward and leeward tables
+//!   of Mach station s minus [`T_REF_K`]; ΔT is linear in Mach between stations, 0 at Ma 0 and
+//!   held beyond the last, so the unlagged weights ŵ_s(Ma) are hat functions
+//!   ([`hat_weights`]); with a lag τ > 0, ẇ_s = (ŵ_s(Ma(t)) − w_s)/τ, w_s(0) = ŵ_s(Ma(0)).
+//!
+//! The ODE is integrated with ode_solvers' Dopri5 (rtol = atol = 1e-12) *between breakpoints*
+//! (schedule steps, table knots, altitude knots, burn starts, burnouts), so every discontinuity
+//! of the right-hand side is a segment end and is hit exactly. [`FlightIntegrator`] steps along
+//! with the caller's time loop in chunks of [`CHUNK_STEPS`] steps and interpolates between
+//! accepted steps by cubic Hermite interpolation (state and derivative at both ends), which is
+//! exact for v and d under piecewise-constant or piecewise-linear acceleration.
+//!
+//! # Input
+//!
+//! [`FlightConfig`] is the `[flight]` table of a scenario (see its fields for the TOML keys);
+//! [`Flight::new`] validates it against the vehicle's fuel regions and reads the thermal tables.
+//!
+//! # What this model does not capture
+//!
+//! - No dynamics of flight: the acceleration is prescribed, not computed from thrust, drag,
+//!   gravity or the burning mass; the altitude is prescribed, not integrated.
+//! - The temperature tables are prescribed input (heat soak along a trajectory), scaled by
+//!   Mach through the station weights, not a heat-transfer solution; the default tables are
+//!   reconstructions from two published maxima ([`reconstructed_profile`]).
+//! - The kinks of ŵ(Ma) where Mach crosses a station are not breakpoints (their times are not
+//!   known in advance); the lagged weights are C¹ there and the step control resolves them.
+//! - US76 is implemented below 86 km only, with the molecular-scale temperature.
+
+#![forbid(unsafe_code)]
+
+pub mod config;
+mod error;
+mod flight;
+mod integrator;
+mod model;
+pub mod thermal;
+pub mod us76;
+
+pub use config::{
+    AccelTable, AltitudeTable, BurnConfig, DEFAULT_SPEED_OF_SOUND_M_S, EndConfig, FlightConfig,
+    ScheduleSegment, SpeedOfSoundModel, StationConfig, ThermalConfig, ThermalMode,
+};
+pub use error::TrajectoryError;
+pub use flight::{Flight, FlightEvent, FlightEventKind, MAX_FLIGHT_S};
+pub use integrator::{ATOL, CHUNK_STEPS, FlightIntegrator, RTOL};
+pub use thermal::{
+    T_REF_K, ThermalStation, hat_weights, reconstructed_profile, reconstructed_table_csv,
+};
+
+use serde::Serialize;
+
+/// The flight state at one time: the input the structure needs at t.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FlightState {
+    /// Time (s).
+    pub t_s: f64,
+    /// Speed v (m/s).
+    pub speed_m_s: f64,
+    /// Acceleration v̇ (m/s²), right-continuous at schedule steps.
+    pub accel_m_s2: f64,
+    /// Mach number v / a_sound.
+    pub mach: f64,
+    /// Geometric altitude (m).
+    pub altitude_m: f64,
+    /// Distance flown (m).
+    pub distance_m: f64,
+    /// Speed of sound (m/s).
+    pub speed_of_sound_m_s: f64,
+    /// Fuel per length (kg/m), one per region in vehicle order.
+    pub fuel_kg_m: Vec<f64>,
+    /// Thermal station weights (after the lag), one per station; empty when thermal = off.
+    pub thermal_weights: Vec<f64>,
+}

@@ -1,0 +1,244 @@
+//! The `[flight]` table of a scenario file, as written by the user (not yet validated).
+//!
+//! Defaults live here and only here: `initial_speed_m_s = 0`, `altitude_m = 0`,
+//! `speed_of_sound = "constant"` with [`DEFAULT_SPEED_OF_SOUND_M_S`], burn `start_s = 0`,
+//! `thermal.mode = "off"`, `thermal.time_constant_s = 0` (no lag).
+//! [`crate::Flight::new`] checks ranges and consistency.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+use crate::TrajectoryError;
+
+/// Speed of sound of the constant model: 340 m/s, the value that reproduces the paper's Ma 5.4.
+pub const DEFAULT_SPEED_OF_SOUND_M_S: f64 = 340.0;
+
+/// The `[flight]` table of a scenario file.
+///
+/// Exactly one of `accel_m_s2`, `schedule`, `accel_table`; at most one of `altitude_m`,
+/// `altitude_table`; `end` holds exactly one of `mach`, `duration_s`.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FlightConfig {
+    /// Speed at t = 0 (m/s), default 0.
+    #[serde(default)]
+    pub initial_speed_m_s: f64,
+    /// Constant acceleration for the whole flight (m/s²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_m_s2: Option<f64>,
+    /// Piecewise-constant acceleration; 0 after the last `until_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<Vec<ScheduleSegment>>,
+    /// Piecewise-linear acceleration table; 0 after the last point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_table: Option<AccelTable>,
+    /// Constant geometric altitude (m), default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_m: Option<f64>,
+    /// Altitude over time, linear between points, held outside.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_table: Option<AltitudeTable>,
+    /// Which speed of sound defines Mach.
+    #[serde(default)]
+    pub speed_of_sound: SpeedOfSoundModel,
+    /// Speed of sound of the `constant` model (m/s), default [`DEFAULT_SPEED_OF_SOUND_M_S`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_of_sound_m_s: Option<f64>,
+    /// Fuel burn per region (`[[flight.burn]]`); regions not listed keep their fuel.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub burn: Vec<BurnConfig>,
+    /// Aerothermal heating (`[flight.thermal]`); off when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thermal: Option<ThermalConfig>,
+    /// When the flight ends.
+    pub end: EndConfig,
+}
+
+/// One segment of a piecewise-constant schedule: `accel_m_s2` from the previous `until_s`
+/// (or 0) up to this `until_s`.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduleSegment {
+    /// End of the segment (s), strictly increasing along the list.
+    pub until_s: f64,
+    /// Acceleration on the segment (m/s²).
+    pub accel_m_s2: f64,
+}
+
+/// Acceleration table, linear interpolation; `t_s` starts at 0 and increases strictly.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AccelTable {
+    /// Times (s).
+    pub t_s: Vec<f64>,
+    /// Acceleration at those times (m/s²).
+    pub accel_m_s2: Vec<f64>,
+}
+
+/// Altitude table, linear interpolation, held before the first and after the last point.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AltitudeTable {
+    /// Times (s), strictly increasing.
+    pub t_s: Vec<f64>,
+    /// Geometric altitude at those times (m).
+    pub altitude_m: Vec<f64>,
+}
+
+/// End condition: exactly one of the two.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct EndConfig {
+    /// End when Mach first reaches this value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mach: Option<f64>,
+    /// End after this time (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+}
+
+/// Speed-of-sound model used for Mach = v / a.
+#[derive(Deserialize, Serialize, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SpeedOfSoundModel {
+    /// `speed_of_sound_m_s` (default 340 m/s) everywhere.
+    #[default]
+    Constant,
+    /// US Standard Atmosphere 1976 at the flight's altitude.
+    Us76,
+}
+
+/// Fuel burn of one region: f(t) = f₀ − rate·(t − start)⁺, never below 0.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BurnConfig {
+    /// Name of a fuel region of the vehicle.
+    pub region: String,
+    /// Burn rate (kg/(m·s)), ≥ 0.
+    pub rate_kg_m_s: f64,
+    /// Burn start (s), default 0.
+    #[serde(default)]
+    pub start_s: f64,
+}
+
+/// `[flight.thermal]`.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ThermalConfig {
+    /// `off` (default) or `tables`.
+    #[serde(default)]
+    pub mode: ThermalMode,
+    /// Mach stations, Mach strictly increasing; read only in `tables` mode.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stations: Vec<StationConfig>,
+    /// First-order lag τ (s) of the station weights; 0 = none.
+    #[serde(default)]
+    pub time_constant_s: f64,
+}
+
+/// Thermal model switch.
+#[derive(Deserialize, Serialize, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ThermalMode {
+    /// No heating: T = T_ref everywhere.
+    #[default]
+    Off,
+    /// Temperatures from the station tables.
+    Tables,
+}
+
+/// One Mach station: a temperature table valid at `mach`.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StationConfig {
+    /// Mach number of the table (> 0).
+    pub mach: f64,
+    /// CSV file; relative paths are resolved against the `base_dir` of [`crate::Flight::new`].
+    pub file: PathBuf,
+}
+
+impl FlightConfig {
+    /// Reads the `[flight]` table out of a TOML document (other top-level tables are ignored,
+    /// so a whole scenario file can be passed). `source` is used in error messages.
+    pub fn from_toml_document(text: &str, source: &Path) -> Result<FlightConfig, TrajectoryError> {
+        #[derive(Deserialize)]
+        struct Document {
+            flight: FlightConfig,
+        }
+        toml::from_str::<Document>(text)
+            .map(|doc| doc.flight)
+            .map_err(|e| TrajectoryError::Parse {
+                file: source.to_path_buf(),
+                message: e.to_string(),
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FULL: &str = r#"
+        [vehicle]
+        file = "assets/vehicles/x51a.toml"
+
+        [flight]
+        initial_speed_m_s = 0.0
+        schedule = [ { until_s = 5.0, accel_m_s2 = 200.0 }, { until_s = 8.0, accel_m_s2 = 50.0 } ]
+        end = { mach = 6.0 }
+        altitude_table = { t_s = [0.0, 10.0], altitude_m = [0.0, 20000.0] }
+        speed_of_sound = "us76"
+
+        [[flight.burn]]
+        region = "a"
+        rate_kg_m_s = 8.4
+
+        [[flight.burn]]
+        region = "b"
+        rate_kg_m_s = 8.4
+        start_s = 1.0
+
+        [flight.thermal]
+        mode = "tables"
+        stations = [ { mach = 2.0, file = "assets/thermal/ma2.csv" }, { mach = 4.0, file = "assets/thermal/ma4.csv" } ]
+        time_constant_s = 0.5
+    "#;
+
+    #[test]
+    fn the_documented_format_parses_with_defaults_filled_in() {
+        let cfg = FlightConfig::from_toml_document(FULL, Path::new("s.toml")).expect("parses");
+        assert_eq!(cfg.end.mach, Some(6.0));
+        assert_eq!(cfg.speed_of_sound, SpeedOfSoundModel::Us76);
+        assert_eq!(cfg.burn[0].start_s, 0.0);
+        assert_eq!(cfg.burn[1].start_s, 1.0);
+        let thermal = cfg.thermal.as_ref().expect("thermal table");
+        assert_eq!(thermal.mode, ThermalMode::Tables);
+        assert_eq!(
+            thermal.stations[1].file,
+            PathBuf::from("assets/thermal/ma4.csv")
+        );
+        let minimal = FlightConfig::from_toml_document(
+            "[flight]\naccel_m_s2 = 45.0\nend = { duration_s = 30.0 }\n",
+            Path::new("s.toml"),
+        )
+        .expect("parses");
+        assert_eq!(minimal.initial_speed_m_s, 0.0);
+        assert_eq!(minimal.speed_of_sound, SpeedOfSoundModel::Constant);
+        assert!(minimal.thermal.is_none() && minimal.burn.is_empty());
+    }
+
+    #[test]
+    fn serialization_round_trips() {
+        #[derive(Serialize, Deserialize)]
+        struct Document {
+            flight: FlightConfig,
+        }
+        let cfg = FlightConfig::from_toml_document(FULL, Path::new("s.toml")).expect("parses");
+        let text = toml::to_string(&Document {
+            flight: cfg.clone(),
+        })
+        .expect("serializes");
+        let back = FlightConfig::from_toml_document(&text, Path::new("s.toml")).expect("re-parses");
+        assert_eq!(back, cfg, "{text}");
+    }
+}
