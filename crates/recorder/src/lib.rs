@@ -1,1 +1,90 @@
-//! recorder
+//! # recorder — the flight as MCAP and Rerun recordings
+//!
+//! Two observers of the flight loop ([`structure::observer::FlightObserver`]) that stream while
+//! the simulation runs, keeping no history (memory stays flat with flight length):
+//!
+//! - [`McapRecorder`]: an `.mcap` file for Foxglove and MCAP tools. JSON messages with a JSON
+//!   Schema per channel; zstd-compressed chunks; summary section and indexes on finish; the
+//!   scenario as an attachment. Byte-identical for identical samples.
+//! - [`RerunRecorder`]: an `.rrd` file and/or a live Rerun viewer (rerun 0.36.3), with a
+//!   blueprint.
+//!
+//! ## One time axis
+//!
+//! Every record is stamped with *simulation* time. For samples it comes from the integer index,
+//! t = index / rate, as integer nanoseconds (exact for rates dividing 10⁹ Hz, otherwise one
+//! rounding, never a running sum); events carry their own time t_s. MCAP log time = publish
+//! time = that; Rerun uses the duration timeline `flight_time` (the wall-clock `log_time`
+//! timeline is off). Tools that show absolute times therefore show dates in January 1970.
+//!
+//! ## Sampling
+//!
+//! [`RecorderOptions`]: the recorders keep every k-th sample by index (k = round(source rate /
+//! wanted rate), at least 1). Defaults: response, flight state and beam at 1 kHz, temperature field
+//! at 100 Hz, modes at every tracking instant.
+//!
+//! ## MCAP channels (`json` messages, `jsonschema` schemas)
+//!
+//! | topic | schema | content |
+//! |---|---|---|
+//! | `/flight/state` | `hyperbeam.FlightState` | t, v, v̇, Mach, altitude, distance, a, fuel per region (object by name), T min/mean/max, thermal weights |
+//! | `/flight/temperature` | `hyperbeam.TemperatureField` | stations x (m) and T(x) (K) |
+//! | `/response` | `hyperbeam.Response` | g(t), dg/dt, q, q̇ of the normalised state |
+//! | `/modes` | `hyperbeam.Modes` | per tracked mode: diagonal, undamped and full frequency, σ, ζ, MAC; K(j,j), M(j,j) |
+//! | `/beam` | `foxglove.SceneUpdate` | entities `axis`, `deflection` (normalised y(x), label with g), `mode_1` … |
+//! | `/events` | `foxglove.Log` | onset, frozen-time prediction, divergence, K(1,1) ≤ 0, burnout, Mach milestones |
+//!
+//! Attachments `scenario.toml` (on start) and `summary.json` (on finish); metadata records
+//! `hyperbeam.run` and `hyperbeam.summary`.
+//!
+//! ## Rerun entities (timeline `flight_time`)
+//!
+//! - `/flight/{speed_m_s, accel_m_s2, mach, altitude_m, distance_m}`, `/flight/fuel_kg_m/<region>`,
+//!   `/flight/temperature_k/{min, mean, max}` (Scalars), `/flight/temperature_profile_k` (BarChart over x);
+//! - `/response/{log_growth, growth_rate_1_s}`, `/response/q`, `/response/q_dot` (one series per coordinate);
+//! - `/modes/<m>/{frequency_hz, undamped_hz, diagonal_hz, growth_rate_1_s, damping_ratio, match_quality}`;
+//! - `/basis/<j>/{k_jj, m_jj}` (diagonal of K and M per basis function);
+//! - `/beam/axis` (static), `/beam/deflection`, `/beam/mode_<k>` (LineStrips3D, x along the beam, z up);
+//! - `/events` (TextLog), `/scenario` and `/summary` (static TextDocument).
+//!
+//! See `RECORDINGS.md` beside this crate's `Cargo.toml` for the field lists, the blueprint and
+//! how to replay a recording.
+//!
+//! ## What the recordings do not hold
+//!
+//! - The physical deflection amplitude is not drawn: lines are normalised to unit peak; the
+//!   amplitude is e^g times that of the normalised state (g is on `/response`).
+//! - `.rrd` files are not byte-reproducible (Rerun assigns random recording and chunk ids); their
+//!   content is. MCAP files are byte-reproducible.
+
+mod beam;
+mod error;
+mod mcap_recorder;
+mod messages;
+mod options;
+mod rerun_recorder;
+mod schemas;
+
+pub use beam::{DRAWN_AMPLITUDE_PER_LENGTH, SHAPE_SPACING_PER_LENGTH};
+pub use error::RecorderError;
+pub use mcap_recorder::{
+    ATTACHMENT_SCENARIO, ATTACHMENT_SUMMARY, METADATA_RUN, METADATA_SUMMARY, McapRecorder,
+    TOPIC_BEAM, TOPIC_EVENTS, TOPIC_FLIGHT_STATE, TOPIC_MODES, TOPIC_RESPONSE, TOPIC_TEMPERATURE,
+};
+pub use options::RecorderOptions;
+pub use rerun_recorder::{
+    APPLICATION_ID, ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE,
+    ENTITY_LOG_GROWTH, ENTITY_Q, ENTITY_Q_DOT, ENTITY_SCENARIO, ENTITY_SUMMARY,
+    ENTITY_TEMPERATURE_PROFILE, FLIGHT_SCALARS, MODE_SCALARS, RerunRecorder, TIMELINE, fuel_entity,
+    mode_entity, shape_entity,
+};
+
+/// All MCAP topics, in the order their channels are registered.
+pub const TOPICS: [&str; 6] = [
+    TOPIC_FLIGHT_STATE,
+    TOPIC_TEMPERATURE,
+    TOPIC_RESPONSE,
+    TOPIC_MODES,
+    TOPIC_BEAM,
+    TOPIC_EVENTS,
+];

@@ -27,6 +27,7 @@ pub mod model;
 pub mod observer;
 pub mod quadrature;
 pub mod reference;
+pub mod simulation;
 pub mod tracking;
 pub mod vehicle;
 

@@ -152,3 +152,47 @@ pub trait FlightObserver {
         Ok(())
     }
 }
+
+/// Several observers called in order; the first error stops the call.
+#[derive(Default)]
+pub struct Fanout<'a> {
+    observers: Vec<&'a mut dyn FlightObserver>,
+}
+
+impl<'a> Fanout<'a> {
+    /// An empty fan-out.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Add an observer.
+    pub fn push(&mut self, observer: &'a mut dyn FlightObserver) {
+        self.observers.push(observer);
+    }
+}
+
+impl FlightObserver for Fanout<'_> {
+    fn start(&mut self, context: &RunContext<'_>) -> Result<(), ObserverError> {
+        self.observers.iter_mut().try_for_each(|o| o.start(context))
+    }
+    fn response(&mut self, sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
+        self.observers.iter_mut().try_for_each(|o| o.response(sample))
+    }
+    fn modes(&mut self, sample: &ModesSample<'_>) -> Result<(), ObserverError> {
+        self.observers.iter_mut().try_for_each(|o| o.modes(sample))
+    }
+    fn event(&mut self, event: &FlightEvent) -> Result<(), ObserverError> {
+        self.observers.iter_mut().try_for_each(|o| o.event(event))
+    }
+    /// Every observer is finished even if one fails; the first error is returned.
+    fn finish(&mut self, summary: &serde_json::Value) -> Result<(), ObserverError> {
+        let mut first = Ok(());
+        for o in &mut self.observers {
+            let result = o.finish(summary);
+            if first.is_ok() {
+                first = result;
+            }
+        }
+        first
+    }
+}

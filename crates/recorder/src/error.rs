@@ -1,0 +1,83 @@
+//! The crate's one error type.
+
+use std::path::PathBuf;
+
+/// What went wrong while recording, with the file (or viewer address) it concerns.
+#[derive(Debug, thiserror::Error)]
+pub enum RecorderError {
+    /// A sampling option is not a positive finite number (or a count is zero).
+    #[error("recorder option `{name}` = {value} is invalid: {reason}")]
+    InvalidOption {
+        /// Option name, as in [`crate::RecorderOptions`].
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// Creating, writing or closing a file failed.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The MCAP writer failed.
+    #[error("MCAP error on {path}: {source}")]
+    Mcap {
+        /// The `.mcap` file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: mcap::McapError,
+    },
+    /// A message could not be serialised to JSON.
+    #[error("JSON encoding for {path} (topic {topic}) failed: {source}")]
+    Json {
+        /// The `.mcap` file.
+        path: PathBuf,
+        /// The channel.
+        topic: &'static str,
+        /// The cause.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The Rerun SDK failed (creating the stream, serialising or sending data).
+    #[error("Rerun error on {destination}: {source}")]
+    Rerun {
+        /// `file <path>` or `viewer <url>`.
+        destination: String,
+        /// The cause.
+        #[source]
+        source: Box<rerun::RecordingStreamError>,
+    },
+    /// Rerun data could not be serialised to Arrow.
+    #[error("Rerun serialisation for {destination} failed: {source}")]
+    RerunSerialization {
+        /// `file <path>` or `viewer <url>`.
+        destination: String,
+        /// The cause.
+        #[source]
+        source: Box<rerun::SerializationError>,
+    },
+    /// Flushing the Rerun stream at the end failed (the `.rrd` may lack its footer).
+    #[error("flushing Rerun stream to {destination} failed: {source}")]
+    RerunFlush {
+        /// `file <path>` or `viewer <url>`.
+        destination: String,
+        /// The cause.
+        #[source]
+        source: rerun::sink::SinkFlushError,
+    },
+    /// A sample arrived before [`structure::observer::FlightObserver::start`] or after
+    /// [`structure::observer::FlightObserver::finish`].
+    #[error("recorder for {destination} used outside start()..finish(): {call}")]
+    NotRecording {
+        /// The file or viewer.
+        destination: String,
+        /// The method called.
+        call: &'static str,
+    },
+}

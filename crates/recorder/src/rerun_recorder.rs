@@ -1,0 +1,744 @@
+//! [`RerunRecorder`]: the flight as a Rerun recording (`.rrd` file and/or a live viewer).
+
+use crate::RecorderError;
+use crate::beam::BeamGrid;
+use crate::mcap_recorder::mode_label;
+use crate::messages::{
+    AXIS_RGB, DEFLECTION_RGB, TemperatureStats, event_is_warning, event_kind_name, mode_rgb,
+};
+use crate::options::{Decimator, RecorderOptions, index_to_ns, seconds_to_ns};
+use rerun::blueprint::{
+    Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
+    TextDocumentView, TextLogView, TimeSeriesView, Vertical,
+};
+use rerun::{RecordingStream, RecordingStreamBuilder, TimeCell, TimeColumn};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Duration;
+use structure::observer::{
+    FlightEvent, FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext,
+};
+
+/// Application id of every hyperbeam recording.
+pub const APPLICATION_ID: &str = "hyperbeam";
+/// The timeline: simulation time (a duration from the start of the flight).
+pub const TIMELINE: &str = "flight_time";
+
+/// Entity of the scenario file (static `TextDocument`).
+pub const ENTITY_SCENARIO: &str = "/scenario";
+/// Entity of the run summary (static `TextDocument`, logged on finish).
+pub const ENTITY_SUMMARY: &str = "/summary";
+/// Entity of the events (`TextLog`).
+pub const ENTITY_EVENTS: &str = "/events";
+/// Entity of the deflected centre line (`LineStrips3D`, labelled with g).
+pub const ENTITY_DEFLECTION: &str = "/beam/deflection";
+/// Entity of the undeformed axis (static `LineStrips3D`).
+pub const ENTITY_AXIS: &str = "/beam/axis";
+/// Entity of the temperature field T(x) (`BarChart` over x).
+pub const ENTITY_TEMPERATURE_PROFILE: &str = "/flight/temperature_profile_k";
+/// Entity of g(t).
+pub const ENTITY_LOG_GROWTH: &str = "/response/log_growth";
+/// Entity of dg/dt.
+pub const ENTITY_GROWTH_RATE: &str = "/response/growth_rate_1_s";
+/// Entity of q (one series per coordinate).
+pub const ENTITY_Q: &str = "/response/q";
+/// Entity of q̇ (one series per coordinate).
+pub const ENTITY_Q_DOT: &str = "/response/q_dot";
+
+/// Scalar entities of the flight state, in the order they are batched.
+pub const FLIGHT_SCALARS: [&str; 8] = [
+    "/flight/speed_m_s",
+    "/flight/accel_m_s2",
+    "/flight/mach",
+    "/flight/altitude_m",
+    "/flight/distance_m",
+    "/flight/temperature_k/min",
+    "/flight/temperature_k/mean",
+    "/flight/temperature_k/max",
+];
+
+/// Per-mode scalar names: entity `/modes/<mode>/<name>`.
+pub const MODE_SCALARS: [&str; 6] = [
+    "frequency_hz",
+    "undamped_hz",
+    "diagonal_hz",
+    "growth_rate_1_s",
+    "damping_ratio",
+    "match_quality",
+];
+
+/// Entity path of metric `name` of mode `mode` (1-based).
+pub fn mode_entity(mode: usize, name: &str) -> String {
+    format!("/modes/{mode}/{name}")
+}
+
+/// Entity path of drawn mode shape `slot` (1-based).
+pub fn shape_entity(slot: usize) -> String {
+    format!("/beam/mode_{slot}")
+}
+
+/// Entity path of fuel region `name`.
+pub fn fuel_entity(name: &str) -> String {
+    format!("/flight/fuel_kg_m/{name}")
+}
+
+/// How long `finish` waits for a live viewer to take the data.
+const VIEWER_FLUSH_TIMEOUT: Duration = Duration::from_secs(60);
+
+/// Scalar columns sharing one time column, sent together by `send_columns`.
+struct SeriesBatch {
+    /// (entity path, values per row)
+    columns: Vec<(String, usize)>,
+    times_ns: Vec<i64>,
+    values: Vec<Vec<f64>>,
+}
+
+impl SeriesBatch {
+    fn new(columns: Vec<(String, usize)>, capacity: usize) -> Self {
+        let values = columns
+            .iter()
+            .map(|(_, width)| Vec::with_capacity(capacity * width))
+            .collect();
+        Self {
+            columns,
+            times_ns: Vec::with_capacity(capacity),
+            values,
+        }
+    }
+
+    fn rows(&self) -> usize {
+        self.times_ns.len()
+    }
+
+    /// One row: `row` concatenates every column's values (missing values are NaN: a gap).
+    fn push(&mut self, ns: i64, row: impl IntoIterator<Item = f64>) {
+        self.times_ns.push(ns);
+        let mut row = row.into_iter();
+        for ((_, width), values) in self.columns.iter().zip(&mut self.values) {
+            for _ in 0..*width {
+                values.push(row.next().unwrap_or(f64::NAN));
+            }
+        }
+    }
+
+    fn send(&mut self, rec: &RecordingStream, destination: &str) -> Result<(), RecorderError> {
+        if self.times_ns.is_empty() {
+            return Ok(());
+        }
+        let times = std::mem::take(&mut self.times_ns);
+        let rows = times.len();
+        for ((path, width), values) in self.columns.iter().zip(&mut self.values) {
+            let scalars = rerun::Scalars::new(values.drain(..));
+            let columns = scalars
+                .columns(std::iter::repeat_n(*width, rows))
+                .map_err(|e| serialization(destination, e))?;
+            rec.send_columns(
+                path.as_str(),
+                [TimeColumn::new_duration_nanos(
+                    TIMELINE,
+                    times.iter().copied(),
+                )],
+                columns,
+            )
+            .map_err(|e| stream_error(destination, e))?;
+        }
+        self.times_ns = times;
+        self.times_ns.clear();
+        Ok(())
+    }
+}
+
+/// Line strips of one entity, one strip per row, with a label each.
+struct StripBatch {
+    entity: String,
+    /// Drawing slot: 0 = deflection, k = mode shape k.
+    slot: usize,
+    times_ns: Vec<i64>,
+    strips: Vec<Vec<[f32; 3]>>,
+    labels: Vec<String>,
+}
+
+impl StripBatch {
+    fn new(entity: String, slot: usize) -> Self {
+        Self {
+            entity,
+            slot,
+            times_ns: Vec::new(),
+            strips: Vec::new(),
+            labels: Vec::new(),
+        }
+    }
+
+    fn send(&mut self, rec: &RecordingStream, destination: &str) -> Result<(), RecorderError> {
+        if self.times_ns.is_empty() {
+            return Ok(());
+        }
+        let times = std::mem::take(&mut self.times_ns);
+        let strips = rerun::LineStrips3D::new(self.strips.drain(..))
+            .with_labels(self.labels.drain(..))
+            .columns_of_unit_batches()
+            .map_err(|e| serialization(destination, e))?;
+        rec.send_columns(
+            self.entity.as_str(),
+            [TimeColumn::new_duration_nanos(TIMELINE, times)],
+            strips,
+        )
+        .map_err(|e| stream_error(destination, e))
+    }
+}
+
+fn stream_error(destination: &str, source: rerun::RecordingStreamError) -> RecorderError {
+    RecorderError::Rerun {
+        destination: destination.to_owned(),
+        source: Box::new(source),
+    }
+}
+
+fn serialization(destination: &str, source: rerun::SerializationError) -> RecorderError {
+    RecorderError::RerunSerialization {
+        destination: destination.to_owned(),
+        source: Box::new(source),
+    }
+}
+
+/// What `start` learnt about the run.
+struct Run {
+    response_rate_hz: f64,
+    tracking_rate_hz: f64,
+    response_keep: Decimator,
+    temperature_keep: Decimator,
+    beam_keep: Decimator,
+    modes_keep: Decimator,
+    grid: BeamGrid,
+    temperature_x_m: Vec<f64>,
+    flight: SeriesBatch,
+    fuel_count: usize,
+    basis_len: usize,
+    response: SeriesBatch,
+    basis: SeriesBatch,
+    modes: BTreeMap<usize, SeriesBatch>,
+    deflection: StripBatch,
+    shapes: Vec<StripBatch>,
+    line: Vec<f64>,
+}
+
+/// Streams a flight to Rerun as it runs: to an `.rrd` file, to a live viewer, or both.
+///
+/// Everything is on the [`TIMELINE`] (`flight_time`, simulation time); the wall-clock
+/// `log_time` timeline is disabled and the stream is built with `.enabled(true)`, so the
+/// `RERUN=off` environment variable cannot silently turn it off. Scalars and line strips are
+/// buffered up to [`RecorderOptions::batch_rows`] rows per entity and sent with
+/// `send_columns`; memory stays bounded. A blueprint (frequencies, growth rates, g(t), beam, flight
+/// state, event log, scenario) is sent on `start`. On `finish` the buffers are sent, the stream is
+/// flushed (blocking) and dropped, so the `.rrd` has its footer.
+pub struct RerunRecorder {
+    destination: String,
+    live_viewer: bool,
+    options: RecorderOptions,
+    stream: Option<RecordingStream>,
+    run: Option<Run>,
+}
+
+fn builder() -> RecordingStreamBuilder {
+    RecordingStreamBuilder::new(APPLICATION_ID)
+        // Ignore RERUN=off: a recording asked for is a recording made.
+        .enabled(true)
+        // No wall clock in the recording's properties either.
+        .recording_started(rerun::components::Timestamp::from(0_i64))
+}
+
+impl RerunRecorder {
+    /// Records to an `.rrd` file at `path`.
+    pub fn save(path: &Path, options: RecorderOptions) -> Result<Self, RecorderError> {
+        options.validate()?;
+        let destination = format!("file {}", path.display());
+        let stream = builder()
+            .save(path)
+            .map_err(|e| stream_error(&destination, e))?;
+        Ok(Self::with_stream(stream, destination, false, options))
+    }
+
+    /// Streams to a running viewer over gRPC, e.g. `rerun+http://127.0.0.1:9876/proxy`
+    /// (what `rerun` listens on by default).
+    pub fn connect(url: &str, options: RecorderOptions) -> Result<Self, RecorderError> {
+        options.validate()?;
+        let destination = format!("viewer {url}");
+        let stream = builder()
+            .connect_grpc_opts(url)
+            .map_err(|e| stream_error(&destination, e))?;
+        Ok(Self::with_stream(stream, destination, true, options))
+    }
+
+    /// Records to `path` and streams to the viewer at `url` at the same time.
+    pub fn save_and_connect(
+        path: &Path,
+        url: &str,
+        options: RecorderOptions,
+    ) -> Result<Self, RecorderError> {
+        options.validate()?;
+        let destination = format!("file {} and viewer {url}", path.display());
+        let file = rerun::sink::FileSink::new(path)
+            .map_err(|e| stream_error(&destination, rerun::RecordingStreamError::FileSink(e)))?;
+        let uri: rerun::external::re_uri::ProxyUri = url
+            .parse()
+            .map_err(|e| stream_error(&destination, rerun::RecordingStreamError::UriError(e)))?;
+        let stream = builder()
+            .set_sinks((file, rerun::sink::GrpcSink::new(uri)))
+            .map_err(|e| stream_error(&destination, e))?;
+        Ok(Self::with_stream(stream, destination, true, options))
+    }
+
+    fn with_stream(
+        stream: RecordingStream,
+        destination: String,
+        live_viewer: bool,
+        options: RecorderOptions,
+    ) -> Self {
+        stream.set_log_time_enabled(false);
+        stream.set_log_tick_enabled(false);
+        Self {
+            destination,
+            live_viewer,
+            options,
+            stream: Some(stream),
+            run: None,
+        }
+    }
+
+    /// Where the data goes (`file <path>`, `viewer <url>`).
+    pub fn destination(&self) -> &str {
+        &self.destination
+    }
+
+    fn parts(&mut self, call: &'static str) -> Result<(&RecordingStream, &mut Run), RecorderError> {
+        match (self.stream.as_ref(), self.run.as_mut()) {
+            (Some(stream), Some(run)) => Ok((stream, run)),
+            _ => Err(RecorderError::NotRecording {
+                destination: self.destination.clone(),
+                call,
+            }),
+        }
+    }
+
+    fn begin(&mut self, context: &RunContext<'_>) -> Result<(), RecorderError> {
+        for (name, value) in [
+            ("RunContext::response_rate_hz", context.response_rate_hz),
+            ("RunContext::tracking_rate_hz", context.tracking_rate_hz),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(RecorderError::InvalidOption {
+                    name,
+                    value,
+                    reason: "must be positive and finite",
+                });
+            }
+        }
+        let destination = self.destination.clone();
+        let Some(rec) = self.stream.as_ref() else {
+            return Err(RecorderError::NotRecording {
+                destination,
+                call: "start",
+            });
+        };
+        let err = |e| stream_error(&destination, e);
+        let options = &self.options;
+        let n = context.basis.len();
+        let batch = options.batch_rows;
+
+        rec.send_recording_name(context.scenario_name)
+            .map_err(err)?;
+        blueprint(n, options.shapes.min(n), context.fuel_regions)
+            .send(
+                rec,
+                BlueprintActivation {
+                    make_active: true,
+                    make_default: true,
+                },
+            )
+            .map_err(err)?;
+
+        rec.log_static(
+            ENTITY_SCENARIO,
+            &rerun::TextDocument::from_markdown(format!(
+                "# Scenario `{}`\n\nVehicle: {}, basis: {:?} ({} functions), t_end = {} s.\n\n```toml\n{}\n```\n",
+                context.scenario_name,
+                context.vehicle.name,
+                context.basis.kind(),
+                n,
+                context.t_end_s,
+                context.scenario_toml.trim_end()
+            )),
+        )
+        .map_err(err)?;
+        let q_names: Vec<String> = (1..=n).map(|j| format!("q{j}")).collect();
+        rec.log_static(
+            ENTITY_Q,
+            &rerun::SeriesLines::new().with_names(q_names.iter().map(String::as_str)),
+        )
+        .map_err(err)?;
+        let q_dot_names: Vec<String> = (1..=n).map(|j| format!("q̇{j}")).collect();
+        rec.log_static(
+            ENTITY_Q_DOT,
+            &rerun::SeriesLines::new().with_names(q_dot_names.iter().map(String::as_str)),
+        )
+        .map_err(err)?;
+
+        let grid = BeamGrid::new(context.basis, options.beam_points);
+        rec.log_static("/beam", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
+            .map_err(err)?;
+        rec.log_static(
+            ENTITY_AXIS,
+            &rerun::LineStrips3D::new([[[0.0_f32, 0.0, 0.0], [grid.length_m as f32, 0.0, 0.0]]])
+                .with_colors([rerun::Color::from_rgb(
+                    AXIS_RGB[0],
+                    AXIS_RGB[1],
+                    AXIS_RGB[2],
+                )])
+                .with_radii([rerun::Radius::new_ui_points(0.5)]),
+        )
+        .map_err(err)?;
+        let line_style = |rgb: [u8; 3], points: f32| {
+            rerun::LineStrips3D::update_fields()
+                .with_colors([rerun::Color::from_rgb(rgb[0], rgb[1], rgb[2])])
+                .with_radii([rerun::Radius::new_ui_points(points)])
+        };
+        rec.log_static(ENTITY_DEFLECTION, &line_style(DEFLECTION_RGB, 1.5))
+            .map_err(err)?;
+        let shapes = options.shapes.min(n);
+        for slot in 1..=shapes {
+            rec.log_static(shape_entity(slot), &line_style(mode_rgb(slot), 1.0))
+                .map_err(err)?;
+        }
+
+        let mut flight_columns: Vec<(String, usize)> = FLIGHT_SCALARS
+            .iter()
+            .map(|path| ((*path).to_owned(), 1))
+            .collect();
+        flight_columns.extend(context.fuel_regions.iter().map(|r| (fuel_entity(r), 1)));
+        let response_columns = vec![
+            (ENTITY_LOG_GROWTH.to_owned(), 1),
+            (ENTITY_GROWTH_RATE.to_owned(), 1),
+            (ENTITY_Q.to_owned(), n),
+            (ENTITY_Q_DOT.to_owned(), n),
+        ];
+        let mut basis_columns = Vec::with_capacity(2 * n);
+        for j in 1..=n {
+            basis_columns.push((format!("/basis/{j}/k_jj"), 1));
+            basis_columns.push((format!("/basis/{j}/m_jj"), 1));
+        }
+
+        self.run = Some(Run {
+            response_rate_hz: context.response_rate_hz,
+            tracking_rate_hz: context.tracking_rate_hz,
+            response_keep: Decimator::new(context.response_rate_hz, Some(options.response_rate_hz)),
+            temperature_keep: Decimator::new(
+                context.response_rate_hz,
+                Some(options.temperature_rate_hz),
+            ),
+            beam_keep: Decimator::new(context.response_rate_hz, Some(options.beam_rate_hz)),
+            modes_keep: Decimator::new(context.tracking_rate_hz, options.modes_rate_hz),
+            grid,
+            temperature_x_m: context.temperature_x_m.to_vec(),
+            flight: SeriesBatch::new(flight_columns, batch),
+            fuel_count: context.fuel_regions.len(),
+            basis_len: n,
+            response: SeriesBatch::new(response_columns, batch),
+            basis: SeriesBatch::new(basis_columns, batch),
+            modes: BTreeMap::new(),
+            deflection: StripBatch::new(ENTITY_DEFLECTION.to_owned(), 0),
+            shapes: (1..=shapes)
+                .map(|s| StripBatch::new(shape_entity(s), s))
+                .collect(),
+            line: Vec::new(),
+        });
+        Ok(())
+    }
+
+    fn record_response(&mut self, sample: &ResponseSample<'_>) -> Result<(), RecorderError> {
+        let batch_rows = self.options.batch_rows;
+        let destination = self.destination.clone();
+        let (rec, run) = self.parts("response")?;
+        let ns = index_to_ns(sample.index, run.response_rate_hz) as i64;
+        if run.response_keep.keeps(sample.index) {
+            let f = sample.flight;
+            let stats = TemperatureStats::of(sample.temperature_k);
+            let (t_min, t_mean, t_max) = stats.map_or((f64::NAN, f64::NAN, f64::NAN), |s| {
+                (s.min_k, s.mean_k, s.max_k)
+            });
+            let fuel = (0..run.fuel_count).map(|i| f.fuel_kg_m.get(i).copied().unwrap_or(f64::NAN));
+            run.flight.push(
+                ns,
+                [
+                    f.speed_m_s,
+                    f.accel_m_s2,
+                    f.mach,
+                    f.altitude_m,
+                    f.distance_m,
+                    t_min,
+                    t_mean,
+                    t_max,
+                ]
+                .into_iter()
+                .chain(fuel),
+            );
+            let n = run.basis_len;
+            let padded = |v: &[f64]| {
+                (0..n)
+                    .map(|j| v.get(j).copied().unwrap_or(f64::NAN))
+                    .collect::<Vec<_>>()
+            };
+            run.response.push(
+                ns,
+                [sample.log_growth, sample.growth_rate_1_s]
+                    .into_iter()
+                    .chain(padded(sample.q))
+                    .chain(padded(sample.q_dot)),
+            );
+            if run.flight.rows() >= batch_rows {
+                run.flight.send(rec, &destination)?;
+                run.response.send(rec, &destination)?;
+            }
+        }
+        if run.temperature_keep.keeps(sample.index) && !sample.temperature_k.is_empty() {
+            rec.set_time(TIMELINE, TimeCell::from_duration_nanos(ns));
+            rec.log(
+                ENTITY_TEMPERATURE_PROFILE,
+                &rerun::BarChart::new(sample.temperature_k.to_vec())
+                    .with_abscissa(run.temperature_x_m.clone()),
+            )
+            .map_err(|e| stream_error(&destination, e))?;
+        }
+        if run.beam_keep.keeps(sample.index) {
+            let mut line = std::mem::take(&mut run.line);
+            run.grid.deflection(sample.q, &mut line);
+            run.deflection.times_ns.push(ns);
+            run.deflection
+                .strips
+                .push(run.grid.drawn_points(&line, 0).collect());
+            run.deflection
+                .labels
+                .push(format!("g = {:.3}", sample.log_growth));
+            run.line = line;
+            if run.deflection.times_ns.len() >= batch_rows {
+                run.deflection.send(rec, &destination)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn record_modes(&mut self, sample: &ModesSample<'_>) -> Result<(), RecorderError> {
+        let batch_rows = self.options.batch_rows;
+        let destination = self.destination.clone();
+        let (rec, run) = self.parts("modes")?;
+        if !run.modes_keep.keeps(sample.index) {
+            return Ok(());
+        }
+        let ns = index_to_ns(sample.index, run.tracking_rate_hz) as i64;
+        for mode in sample.modes {
+            let batch = run.modes.entry(mode.mode).or_insert_with(|| {
+                SeriesBatch::new(
+                    MODE_SCALARS
+                        .iter()
+                        .map(|name| (mode_entity(mode.mode, name), 1))
+                        .collect(),
+                    batch_rows,
+                )
+            });
+            batch.push(
+                ns,
+                [
+                    mode.frequency_hz,
+                    mode.undamped_hz,
+                    mode.diagonal_hz,
+                    mode.growth_rate_1_s,
+                    mode.damping_ratio,
+                    mode.match_quality,
+                ],
+            );
+            if batch.rows() >= batch_rows {
+                batch.send(rec, &destination)?;
+            }
+        }
+        run.basis.push(
+            ns,
+            sample
+                .k_diagonal
+                .iter()
+                .zip(sample.m_diagonal)
+                .flat_map(|(&k, &m)| [k, m]),
+        );
+        if run.basis.rows() >= batch_rows {
+            run.basis.send(rec, &destination)?;
+        }
+        let mut line = std::mem::take(&mut run.line);
+        for (shape, mode) in run.shapes.iter_mut().zip(sample.modes) {
+            run.grid.mode_shape(mode.shape.as_slice(), &mut line);
+            shape.times_ns.push(ns);
+            shape
+                .strips
+                .push(run.grid.drawn_points(&line, shape.slot).collect());
+            shape.labels.push(mode_label(mode));
+            if shape.times_ns.len() >= batch_rows {
+                shape.send(rec, &destination)?;
+            }
+        }
+        run.line = line;
+        Ok(())
+    }
+
+    fn record_event(&mut self, event: &FlightEvent) -> Result<(), RecorderError> {
+        let destination = self.destination.clone();
+        let (rec, _) = self.parts("event")?;
+        rec.set_time(
+            TIMELINE,
+            TimeCell::from_duration_nanos(seconds_to_ns(event.t_s) as i64),
+        );
+        let level = if event_is_warning(event.kind) {
+            rerun::TextLogLevel::WARN
+        } else {
+            rerun::TextLogLevel::INFO
+        };
+        rec.log(
+            ENTITY_EVENTS,
+            &rerun::TextLog::new(format!(
+                "[{}] {} (t = {:.4} s, Ma {:.3}, v = {:.1} m/s)",
+                event_kind_name(event.kind),
+                event.message,
+                event.t_s,
+                event.mach,
+                event.speed_m_s
+            ))
+            .with_level(level),
+        )
+        .map_err(|e| stream_error(&destination, e))
+    }
+
+    fn end(&mut self, summary: &serde_json::Value) -> Result<(), RecorderError> {
+        let Some(rec) = self.stream.take() else {
+            return Ok(()); // finished already
+        };
+        let destination = &self.destination;
+        if let Some(mut run) = self.run.take() {
+            run.flight.send(&rec, destination)?;
+            run.response.send(&rec, destination)?;
+            run.basis.send(&rec, destination)?;
+            for batch in run.modes.values_mut() {
+                batch.send(&rec, destination)?;
+            }
+            run.deflection.send(&rec, destination)?;
+            for shape in &mut run.shapes {
+                shape.send(&rec, destination)?;
+            }
+        }
+        let pretty = serde_json::to_string_pretty(summary).unwrap_or_else(|e| format!("{e}"));
+        rec.log_static(
+            ENTITY_SUMMARY,
+            &rerun::TextDocument::from_markdown(format!("# Summary\n\n```json\n{pretty}\n```\n")),
+        )
+        .map_err(|e| stream_error(destination, e))?;
+        let flushed = if self.live_viewer {
+            rec.flush_with_timeout(VIEWER_FLUSH_TIMEOUT)
+        } else {
+            rec.flush_blocking()
+        };
+        flushed.map_err(|source| RecorderError::RerunFlush {
+            destination: destination.clone(),
+            source,
+        })?;
+        // Dropping the last handle closes the sink: the file gets its footer.
+        drop(rec);
+        Ok(())
+    }
+}
+
+/// The layout the recording opens with.
+fn blueprint(modes: usize, shapes: usize, fuel_regions: &[String]) -> Blueprint {
+    let per_mode = |name: &str| -> Vec<String> {
+        (1..=modes)
+            .map(|m| format!("+ {}", mode_entity(m, name)))
+            .collect()
+    };
+    let mut growth = per_mode("growth_rate_1_s");
+    growth.push(format!("+ {ENTITY_GROWTH_RATE}"));
+    let mut beam = vec![format!("+ {ENTITY_AXIS}"), format!("+ {ENTITY_DEFLECTION}")];
+    beam.extend((1..=shapes).map(|s| format!("+ {}", shape_entity(s))));
+    let mut fuel: Vec<String> = fuel_regions
+        .iter()
+        .map(|r| format!("+ {}", fuel_entity(r)))
+        .collect();
+    if fuel.is_empty() {
+        fuel.push("+ /flight/fuel_kg_m/**".to_owned());
+    }
+    let left: Vec<ContainerLike> = vec![
+        TimeSeriesView::new("Frequencies ω/2π (Hz)")
+            .with_contents(per_mode("frequency_hz"))
+            .into(),
+        TimeSeriesView::new("Growth rates σ (1/s)")
+            .with_contents(growth)
+            .into(),
+        TimeSeriesView::new("Log-amplification g(t)")
+            .with_contents([format!("+ {ENTITY_LOG_GROWTH}")])
+            .into(),
+    ];
+    let flight_tabs = Tabs::new([
+        TimeSeriesView::new("Mach")
+            .with_contents(["+ /flight/mach"])
+            .into(),
+        TimeSeriesView::new("Fuel (kg/m)")
+            .with_contents(fuel)
+            .into(),
+        TimeSeriesView::new("Temperature (K)")
+            .with_contents(["+ /flight/temperature_k/**"])
+            .into(),
+        TimeSeriesView::new("Paper's diagonal f (Hz)")
+            .with_contents(per_mode("diagonal_hz"))
+            .into(),
+    ]);
+    let log_tabs = Tabs::new([
+        TextLogView::new("Events")
+            .with_contents([format!("+ {ENTITY_EVENTS}")])
+            .into(),
+        TextDocumentView::new("Scenario")
+            .with_contents([format!("+ {ENTITY_SCENARIO}")])
+            .into(),
+        TextDocumentView::new("Summary")
+            .with_contents([format!("+ {ENTITY_SUMMARY}")])
+            .into(),
+    ]);
+    let right: Vec<ContainerLike> = vec![
+        Spatial3DView::new("Beam: deflection and mode shapes (normalised)")
+            .with_origin("/beam")
+            .with_contents(beam)
+            .into(),
+        flight_tabs.into(),
+        log_tabs.into(),
+    ];
+    Blueprint::new(Horizontal::new([
+        Vertical::new(left).into(),
+        Vertical::new(right)
+            .with_row_shares([0.45, 0.3, 0.25])
+            .into(),
+    ]))
+}
+
+impl FlightObserver for RerunRecorder {
+    fn start(&mut self, context: &RunContext<'_>) -> Result<(), ObserverError> {
+        Ok(self.begin(context)?)
+    }
+
+    fn response(&mut self, sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
+        Ok(self.record_response(sample)?)
+    }
+
+    fn modes(&mut self, sample: &ModesSample<'_>) -> Result<(), ObserverError> {
+        Ok(self.record_modes(sample)?)
+    }
+
+    fn event(&mut self, event: &FlightEvent) -> Result<(), ObserverError> {
+        Ok(self.record_event(event)?)
+    }
+
+    fn finish(&mut self, summary: &serde_json::Value) -> Result<(), ObserverError> {
+        Ok(self.end(summary)?)
+    }
+}

@@ -1,0 +1,804 @@
+//! The flight loop: integrate M(t)q̈ + C(t)q̇ + K(t)q = 0 along a flight (DESIGN.md §5).
+//!
+//! The state is normalised: z = [Ω₀∘q, q̇] with Ω₀ⱼ = √(Kⱼⱼ/Mⱼⱼ) at t = 0, so ż = A_z(t)z with
+//!
+//! A_z = [[0, diag Ω₀], [−M⁻¹K·diag(1/Ω₀), −M⁻¹C]],
+//!
+//! whose entries are frequencies, not their squares. After every step z is rescaled to ‖z‖ = 1
+//! and the log-amplification g(t) = ln(‖z(t)‖/‖z(0)‖) accumulates the scale, so a flight that
+//! grows by e³⁰⁰⁰ stays finite.
+//!
+//! Two integrators:
+//! - **fast** (default): fourth-order Magnus with two Gauss points c₁,₂ = ½ ∓ √3/6,
+//!   Ω = (h/2)(A₁ + A₂) + (√3/12)h²[A₂, A₁], z ← exp(Ω)z. The exponential is exact for a frozen
+//!   A, so the step is limited by how fast A changes, not by the highest modal frequency. Local
+//!   error estimate: the commutator term is the difference to the second-order Magnus method on
+//!   the same points, e ≈ ‖(√3/12)h²[A₂, A₁]z‖; each output interval is cut into k equal steps
+//!   with k doubled while e > `fast_tolerance` (k halves again when e < tol/64).
+//! - **reference**: ode_solvers' Dop853 with rtol/atol, integrated output interval by output
+//!   interval (ode_solvers stores every step, so memory stays bounded only this way); `solout`
+//!   stops the solver on a non-finite state.
+//!
+//! Both integrate between flight breakpoints (acceleration steps, burnouts), which land exactly
+//! on step ends. Frozen-time modes are tracked at `tracking_rate_hz` on their own integer clock.
+
+use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
+use crate::error::StructureError;
+use crate::modal::analyze;
+use crate::observer::{EventKind, FlightEvent, FlightObserver, ModesSample, ResponseSample, RunContext};
+use crate::tracking::ModeTracker;
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, Ordering};
+use trajectory::{Flight, FlightIntegrator, FlightState};
+
+/// Which time integrator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Fourth-order Magnus with exact exponentials.
+    #[default]
+    Fast,
+    /// Dop853 at tight tolerances.
+    Reference,
+}
+
+/// The initial state z(0) (normalised coordinates).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", untagged)]
+pub enum InitialState {
+    /// z(0) = [1, …, 1, 0, …, 0]/√n.
+    #[default]
+    #[serde(skip)]
+    Uniform,
+    /// Only mode `mode` (1-based basis function) displaced.
+    Mode {
+        /// Basis function number (1 = first function of the basis).
+        mode: usize,
+    },
+    /// Explicit z_q (= Ω₀∘q) and q̇ (normalised afterwards).
+    Vector {
+        /// Ω₀∘q(0).
+        z_q: Vec<f64>,
+        /// q̇(0) (1/s).
+        q_dot: Vec<f64>,
+    },
+}
+
+/// The `[analysis]` settings of the time loop.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AnalysisConfig {
+    /// Elastic modes in the basis (1 to 60).
+    pub modes: usize,
+    /// Integrator.
+    pub integrator: IntegratorKind,
+    /// Frozen-time tracking rate (Hz).
+    pub tracking_rate_hz: f64,
+    /// Output sample rate of the response (Hz); also the longest step of the fast integrator.
+    pub response_rate_hz: f64,
+    /// Instability onset when the amplitude grows by this factor (> 1).
+    pub onset_threshold: f64,
+    /// Initial state: omitted = uniform, `{ mode = k }`, or `{ z_q = [...], q_dot = [...] }`.
+    #[serde(skip_serializing_if = "is_uniform")]
+    pub initial_state: InitialState,
+    /// Physical scale of z(0) (recordings show e^g times it); does not change g.
+    pub initial_amplitude: f64,
+    /// Local error tolerance of the fast integrator (on the unit-norm state).
+    pub fast_tolerance: f64,
+    /// Relative tolerance of the reference integrator.
+    pub reference_rtol: f64,
+    /// Absolute tolerance of the reference integrator.
+    pub reference_atol: f64,
+    /// Window of the finite-time growth rate, in periods of mode 1 at t = 0.
+    pub growth_window_periods: f64,
+}
+
+fn is_uniform(s: &InitialState) -> bool {
+    *s == InitialState::Uniform
+}
+
+impl Default for AnalysisConfig {
+    fn default() -> Self {
+        Self {
+            modes: 6,
+            integrator: IntegratorKind::Fast,
+            tracking_rate_hz: 1000.0,
+            response_rate_hz: 1000.0,
+            onset_threshold: 1e3,
+            initial_state: InitialState::Uniform,
+            initial_amplitude: 1.0,
+            fast_tolerance: 1e-5,
+            reference_rtol: 1e-10,
+            reference_atol: 1e-12,
+            growth_window_periods: 3.0,
+        }
+    }
+}
+
+/// Largest number of elastic modes.
+pub const MAX_MODES: usize = 60;
+
+impl AnalysisConfig {
+    /// Range checks; `file` names the scenario in messages.
+    pub fn validate(&self, file: &std::path::Path) -> Result<(), StructureError> {
+        let bad = |key: &str, value: String, expected: &str| {
+            Err(StructureError::invalid(file, format!("analysis.{key}"), value, expected))
+        };
+        if !(1..=MAX_MODES).contains(&self.modes) {
+            return bad("modes", self.modes.to_string(), "must be an integer in 1..=60");
+        }
+        for (key, value) in [
+            ("tracking_rate_hz", self.tracking_rate_hz),
+            ("response_rate_hz", self.response_rate_hz),
+        ] {
+            if !(value.is_finite() && (1.0..=1e6).contains(&value)) {
+                return bad(key, value.to_string(), "must be in [1, 1e6] Hz");
+            }
+        }
+        if !(self.onset_threshold.is_finite() && self.onset_threshold > 1.0) {
+            return bad("onset_threshold", self.onset_threshold.to_string(), "must be a finite number > 1");
+        }
+        if !(self.initial_amplitude.is_finite() && self.initial_amplitude > 0.0) {
+            return bad("initial_amplitude", self.initial_amplitude.to_string(), "must be a finite number > 0");
+        }
+        for (key, value) in [
+            ("fast_tolerance", self.fast_tolerance),
+            ("reference_rtol", self.reference_rtol),
+            ("reference_atol", self.reference_atol),
+        ] {
+            if !(value.is_finite() && value > 0.0 && value < 1.0) {
+                return bad(key, value.to_string(), "must be in (0, 1)");
+            }
+        }
+        if !(self.growth_window_periods.is_finite() && self.growth_window_periods > 0.0) {
+            return bad("growth_window_periods", self.growth_window_periods.to_string(), "must be > 0");
+        }
+        Ok(())
+    }
+}
+
+/// A time with the flight's speed and Mach then.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Instant {
+    /// Time (s).
+    pub time_s: f64,
+    /// Mach.
+    pub mach: f64,
+    /// Speed (m/s).
+    pub speed_m_s: f64,
+}
+
+/// How the run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// Reached the end of the flight.
+    Completed,
+    /// Stopped on request (signal).
+    Interrupted,
+    /// Stopped by a numerical failure or an observer error.
+    Failed,
+}
+
+/// The outcome of a run (`summary.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    /// How it ended.
+    pub status: RunStatus,
+    /// Why it failed, if it did.
+    pub error: Option<String>,
+    /// Integrator used.
+    pub integrator: IntegratorKind,
+    /// Elastic modes.
+    pub modes: usize,
+    /// Planned end (s).
+    pub t_planned_s: f64,
+    /// Time reached (s).
+    pub t_end_s: f64,
+    /// Mach at the time reached.
+    pub mach_end: f64,
+    /// g at the time reached.
+    pub final_log_growth: f64,
+    /// ln(onset_threshold).
+    pub onset_log_threshold: f64,
+    /// First t with g(t) ≥ ln(threshold).
+    pub onset: Option<Instant>,
+    /// First t with ∫₀ᵗ maxⱼ σⱼ dt ≥ ln(threshold) (frozen-time prediction).
+    pub frozen_prediction: Option<Instant>,
+    /// First tracking instant where M⁻¹K has a real eigenvalue ≤ 0.
+    pub divergence: Option<Instant>,
+    /// First tracking instant where K(1,1) ≤ 0 (the paper's critical speed).
+    pub stiffness_critical: Option<Instant>,
+    /// ∫ max σ dt at the end.
+    pub frozen_log_growth: f64,
+    /// Largest finite-time growth rate dg/dt seen (1/s).
+    pub max_finite_time_growth_rate_1_s: f64,
+    /// Integration steps taken.
+    pub steps: u64,
+    /// Steps redone with a smaller step (fast) or rejected (reference).
+    pub rejected_steps: u64,
+    /// Frozen-time analyses.
+    pub tracking_instants: u64,
+    /// Wall-clock time of the run (s): the one field that differs between identical runs.
+    pub wall_s: f64,
+}
+
+/// Inputs of a run.
+pub struct Simulation<'a> {
+    /// The structure.
+    pub model: &'a StructuralModel,
+    /// The flight.
+    pub flight: &'a Flight,
+    /// Settings.
+    pub config: &'a AnalysisConfig,
+    /// Scenario name and text, for the observers.
+    pub scenario_name: &'a str,
+    /// Scenario text.
+    pub scenario_toml: &'a str,
+}
+
+/// Number of x points at which the temperature field is given to observers.
+pub const TEMPERATURE_POINTS: usize = 101;
+
+/// The evolving state of the loop: normalised z, log-amplification, clocks.
+struct Response {
+    z: DVector<f64>,
+    log_growth: f64,
+}
+
+/// Everything that turns a time into a state matrix.
+struct Plant<'a> {
+    model: &'a StructuralModel,
+    trajectory: FlightIntegrator,
+    omega0: DVector<f64>,
+    matrices: SystemMatrices,
+    load: LoadState,
+}
+
+impl Plant<'_> {
+    fn flight_state(&mut self, t: f64) -> Result<FlightState, StructureError> {
+        self.trajectory
+            .state_at(t)
+            .map_err(|e| StructureError::State { t_s: t, message: e.to_string() })
+    }
+
+    fn load_from(&mut self, f: &FlightState) {
+        self.load.speed_m_s = f.speed_m_s;
+        self.load.accel_m_s2 = f.accel_m_s2;
+        self.load.fuel_kg_m.clone_from(&f.fuel_kg_m);
+        self.load.thermal_weights.clone_from(&f.thermal_weights);
+    }
+
+    /// A_z(t) (see the module docs).
+    fn state_matrix(&mut self, t: f64) -> Result<DMatrix<f64>, StructureError> {
+        let f = self.flight_state(t)?;
+        self.load_from(&f);
+        self.model.assemble_into(&self.load, &mut self.matrices);
+        let n = self.omega0.len();
+        let chol = self.matrices.mass.clone().cholesky().ok_or_else(|| StructureError::Numerical {
+            t_s: t,
+            message: format!("mass matrix not positive definite (Mach {:.3}, fuel {:?} kg/m)", f.mach, f.fuel_kg_m),
+        })?;
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        let mut minv_k = chol.solve(&self.matrices.stiffness);
+        for j in 0..n {
+            minv_k.column_mut(j).scale_mut(-1.0 / self.omega0[j]);
+        }
+        let minv_c = -chol.solve(&self.matrices.damping);
+        for j in 0..n {
+            a[(j, n + j)] = self.omega0[j];
+        }
+        a.view_mut((n, 0), (n, n)).copy_from(&minv_k);
+        a.view_mut((n, n), (n, n)).copy_from(&minv_c);
+        Ok(a)
+    }
+}
+
+/// Fourth-order Magnus step over [t, t + h]; returns the local error estimate.
+fn magnus_step(plant: &mut Plant<'_>, t: f64, h: f64, z: &DVector<f64>) -> Result<(DVector<f64>, f64), StructureError> {
+    let c = 3f64.sqrt() / 6.0;
+    let a1 = plant.state_matrix(t + (0.5 - c) * h)?;
+    let a2 = plant.state_matrix(t + (0.5 + c) * h)?;
+    let commutator = (&a2 * &a1 - &a1 * &a2) * (3f64.sqrt() / 12.0 * h * h);
+    let omega = (&a1 + &a2) * (0.5 * h) + &commutator;
+    let error = (&commutator * z).norm();
+    Ok((omega.exp() * z, error))
+}
+
+/// The ode_solvers system of the reference integrator.
+struct ReferenceSystem<'p, 'q, 'a> {
+    plant: &'p std::cell::RefCell<&'q mut Plant<'a>>,
+    failure: &'p std::cell::RefCell<Option<StructureError>>,
+}
+
+impl ode_solvers::System<f64, DVector<f64>> for ReferenceSystem<'_, '_, '_> {
+    fn system(&self, t: f64, z: &DVector<f64>, dz: &mut DVector<f64>) {
+        match self.plant.borrow_mut().state_matrix(t) {
+            Ok(a) => dz.copy_from(&(a * z)),
+            Err(e) => {
+                dz.fill(f64::NAN);
+                self.failure.borrow_mut().get_or_insert(e);
+            }
+        }
+    }
+
+    fn solout(&mut self, _t: f64, z: &DVector<f64>, _dz: &DVector<f64>) -> bool {
+        z.iter().any(|x| !x.is_finite()) || self.failure.borrow().is_some()
+    }
+}
+
+impl Simulation<'_> {
+    /// Run the flight to its end (or until `cancel` is set), calling `observer` along the way.
+    /// Failures end the run with status `failed`; the observer's `finish` is always called.
+    pub fn run(&self, observer: &mut dyn FlightObserver, cancel: &AtomicBool) -> RunSummary {
+        let clock = std::time::Instant::now();
+        let mut summary = RunSummary {
+            status: RunStatus::Completed,
+            error: None,
+            integrator: self.config.integrator,
+            modes: self.config.modes,
+            t_planned_s: self.flight.t_end_s(),
+            t_end_s: 0.0,
+            mach_end: 0.0,
+            final_log_growth: 0.0,
+            onset_log_threshold: self.config.onset_threshold.ln(),
+            onset: None,
+            frozen_prediction: None,
+            divergence: None,
+            stiffness_critical: None,
+            frozen_log_growth: 0.0,
+            max_finite_time_growth_rate_1_s: 0.0,
+            steps: 0,
+            rejected_steps: 0,
+            tracking_instants: 0,
+            wall_s: 0.0,
+        };
+        if let Err(e) = self.run_inner(observer, cancel, &mut summary) {
+            summary.status = RunStatus::Failed;
+            summary.error = Some(e.to_string());
+        }
+        summary.wall_s = clock.elapsed().as_secs_f64();
+        let value = serde_json::to_value(&summary).unwrap_or(serde_json::Value::Null);
+        if let Err(e) = observer.finish(&value) {
+            if summary.status == RunStatus::Completed {
+                summary.status = RunStatus::Failed;
+            }
+            summary.error.get_or_insert(format!("recorder failed to finish: {e}"));
+        }
+        summary
+    }
+
+    fn run_inner(
+        &self,
+        observer: &mut dyn FlightObserver,
+        cancel: &AtomicBool,
+        summary: &mut RunSummary,
+    ) -> Result<(), StructureError> {
+        let model = self.model;
+        let config = self.config;
+        let n = model.dof();
+        let rigid = model.basis().rigid_count();
+        let t_end = self.flight.t_end_s();
+        let observer_error = |t_s: f64, e: crate::observer::ObserverError| StructureError::Numerical {
+            t_s,
+            message: format!("observer failed: {e}"),
+        };
+
+        // Ω₀ from the rest state at t = 0 where Kⱼⱼ ≤ 0; rigid functions take the lowest positive.
+        let mut trajectory = self.flight.integrator();
+        let f0 = trajectory
+            .state_at(0.0)
+            .map_err(|e| StructureError::State { t_s: 0.0, message: e.to_string() })?;
+        let mut load = LoadState {
+            speed_m_s: f0.speed_m_s,
+            accel_m_s2: f0.accel_m_s2,
+            fuel_kg_m: f0.fuel_kg_m.clone(),
+            thermal_weights: f0.thermal_weights.clone(),
+        };
+        let at_start = model.assemble(&load);
+        load.speed_m_s = 0.0;
+        load.accel_m_s2 = 0.0;
+        let at_rest = model.assemble(&load);
+        let mut omega0 = DVector::from_fn(n, |j, _| {
+            let k = at_start.stiffness[(j, j)];
+            let k = if k > 0.0 { k } else { at_rest.stiffness[(j, j)] };
+            if k > 0.0 { (k / at_start.mass[(j, j)]).sqrt() } else { 0.0 }
+        });
+        let lowest = omega0.iter().copied().filter(|&w| w > 0.0).fold(f64::INFINITY, f64::min);
+        let lowest = if lowest.is_finite() { lowest } else { 1.0 };
+        omega0.iter_mut().filter(|w| **w <= 0.0).for_each(|w| *w = lowest);
+        let growth_window_s = config.growth_window_periods * std::f64::consts::TAU / lowest;
+
+        let mut z = match &config.initial_state {
+            InitialState::Uniform => {
+                let mut z = DVector::zeros(2 * n);
+                z.rows_mut(0, n).fill(1.0);
+                z
+            }
+            InitialState::Mode { mode } => {
+                if !(1..=n).contains(mode) {
+                    return Err(StructureError::State {
+                        t_s: 0.0,
+                        message: format!("analysis.initial_state.mode = {mode}: must be in 1..={n}"),
+                    });
+                }
+                let mut z = DVector::zeros(2 * n);
+                z[mode - 1] = 1.0;
+                z
+            }
+            InitialState::Vector { z_q, q_dot } => {
+                if z_q.len() != n || q_dot.len() != n {
+                    return Err(StructureError::State {
+                        t_s: 0.0,
+                        message: format!("analysis.initial_state: z_q and q_dot need {n} entries each"),
+                    });
+                }
+                DVector::from_iterator(2 * n, z_q.iter().chain(q_dot).copied())
+            }
+        };
+        let norm0 = z.norm();
+        if !(norm0.is_finite() && norm0 > 0.0) {
+            return Err(StructureError::State { t_s: 0.0, message: "analysis.initial_state is zero".into() });
+        }
+        z /= norm0;
+        let mut response = Response { z, log_growth: 0.0 };
+
+        let l = model.vehicle().length_m();
+        let temperature_x: Vec<f64> = (0..TEMPERATURE_POINTS)
+            .map(|i| l * i as f64 / (TEMPERATURE_POINTS - 1) as f64)
+            .collect();
+        let region_names: Vec<String> = self.flight.region_names().to_vec();
+        observer
+            .start(&RunContext {
+                scenario_name: self.scenario_name,
+                scenario_toml: self.scenario_toml,
+                vehicle: model.vehicle(),
+                basis: model.basis(),
+                fuel_regions: &region_names,
+                temperature_x_m: &temperature_x,
+                t_end_s: t_end,
+                response_rate_hz: config.response_rate_hz,
+                tracking_rate_hz: config.tracking_rate_hz,
+            })
+            .map_err(|e| observer_error(0.0, e))?;
+
+        let mut plant = Plant {
+            model,
+            trajectory,
+            omega0,
+            matrices: SystemMatrices::zeros(n),
+            load: LoadState::default(),
+        };
+        let mut tracking_plant = self.flight.integrator();
+        let mut tracker = ModeTracker::new();
+        let log_threshold = config.onset_threshold.ln();
+
+        // Breakpoints of the flight, strictly inside (0, t_end).
+        let mut breakpoints: Vec<f64> = self
+            .flight
+            .events()
+            .iter()
+            .map(|e| e.t_s)
+            .filter(|&t| t > 0.0 && t < t_end)
+            .collect();
+        breakpoints.sort_by(f64::total_cmp);
+        breakpoints.dedup();
+        let mut pending_events: VecDeque<FlightEvent> = VecDeque::new();
+        for e in self.flight.events() {
+            if let trajectory::FlightEventKind::Burnout { region } = &e.kind
+                && e.t_s <= t_end
+            {
+                pending_events.push_back(FlightEvent {
+                    t_s: e.t_s,
+                    mach: f64::NAN,
+                    speed_m_s: f64::NAN,
+                    kind: EventKind::Burnout,
+                    message: format!("fuel region `{region}` burnt out"),
+                });
+            }
+        }
+
+        let output_dt = 1.0 / config.response_rate_hz;
+        let tracking_dt = 1.0 / config.tracking_rate_hz;
+        let output_count = (t_end * config.response_rate_hz).ceil() as u64;
+        let tracking_count = (t_end * config.tracking_rate_hz).floor() as u64;
+        let output_time = |k: u64| ((k as f64) * output_dt).min(t_end);
+        let mut next_tracking: u64 = 0;
+        let mut frozen_integral = 0.0;
+        let mut previous_sigma: Option<(f64, f64)> = None;
+        let mut last_mach_floor = f0.mach.floor();
+        let mut growth_history: VecDeque<(f64, f64)> = VecDeque::new();
+        let mut substeps: u64 = 1;
+        let mut h_reference = output_dt / 16.0;
+
+        let emit = |observer: &mut dyn FlightObserver, event: FlightEvent| {
+            observer.event(&event).map_err(|e| observer_error(event.t_s, e))
+        };
+
+        for k in 0..=output_count {
+            let t_k = output_time(k);
+            // 1. Frozen-time tracking instants up to t_k.
+            while next_tracking <= tracking_count && (next_tracking as f64) * tracking_dt <= t_k + 1e-12 {
+                let t_m = ((next_tracking as f64) * tracking_dt).min(t_end);
+                let f = tracking_plant
+                    .state_at(t_m)
+                    .map_err(|e| StructureError::State { t_s: t_m, message: e.to_string() })?;
+                tracking_plant.forget_before(t_m);
+                model.check_thermal(t_m, &f.thermal_weights)?;
+                let load = LoadState {
+                    speed_m_s: f.speed_m_s,
+                    accel_m_s2: f.accel_m_s2,
+                    fuel_kg_m: f.fuel_kg_m.clone(),
+                    thermal_weights: f.thermal_weights.clone(),
+                };
+                let matrices = model.assemble(&load);
+                let frozen = analyze(&matrices, rigid, t_m).map_err(|e| with_state(e, &f))?;
+                let tracked = tracker.track(&frozen, rigid);
+                summary.tracking_instants += 1;
+                let sigma = frozen.max_growth_rate_1_s();
+                if let Some((t_prev, s_prev)) = previous_sigma {
+                    let before = frozen_integral;
+                    frozen_integral += 0.5 * (sigma + s_prev) * (t_m - t_prev);
+                    if summary.frozen_prediction.is_none() && frozen_integral >= log_threshold {
+                        let frac = (log_threshold - before) / (frozen_integral - before);
+                        let t_hit = t_prev + frac * (t_m - t_prev);
+                        summary.frozen_prediction = Some(instant(&mut tracking_plant, t_hit, &f));
+                        emit(observer, event_at(EventKind::FrozenPrediction, &f, t_hit, format!(
+                            "frozen-time prediction: integral of max sigma reached ln({}) = {log_threshold:.3}",
+                            config.onset_threshold
+                        )))?;
+                    }
+                }
+                previous_sigma = Some((t_m, sigma));
+                let k11 = matrices.stiffness[(rigid, rigid)];
+                if summary.stiffness_critical.is_none() && k11 <= 0.0 {
+                    summary.stiffness_critical = Some(Instant { time_s: t_m, mach: f.mach, speed_m_s: f.speed_m_s });
+                    emit(observer, event_at(EventKind::StiffnessCritical, &f, t_m, format!(
+                        "K(1,1) = {k11:.4e} <= 0: the paper's critical speed (Mach {:.3})", f.mach
+                    )))?;
+                }
+                if summary.divergence.is_none() && frozen.is_divergent() {
+                    summary.divergence = Some(Instant { time_s: t_m, mach: f.mach, speed_m_s: f.speed_m_s });
+                    emit(observer, event_at(EventKind::Divergence, &f, t_m, format!(
+                        "M^-1 K has a real eigenvalue <= 0: static divergence (Mach {:.3})", f.mach
+                    )))?;
+                }
+                observer
+                    .modes(&ModesSample {
+                        t_s: t_m,
+                        index: next_tracking,
+                        flight: &f,
+                        modes: &tracked,
+                        k_diagonal: &frozen.k_diagonal,
+                        m_diagonal: &frozen.m_diagonal,
+                    })
+                    .map_err(|e| observer_error(t_m, e))?;
+                next_tracking += 1;
+            }
+
+            // 2. The response sample at t_k.
+            let f = plant.flight_state(t_k)?;
+            while pending_events.front().is_some_and(|e| e.t_s <= t_k) {
+                if let Some(mut e) = pending_events.pop_front() {
+                    let at = plant.flight_state(e.t_s)?;
+                    e.mach = at.mach;
+                    e.speed_m_s = at.speed_m_s;
+                    emit(observer, e)?;
+                }
+            }
+            if f.mach.floor() > last_mach_floor {
+                last_mach_floor = f.mach.floor();
+                emit(observer, event_at(EventKind::MachMilestone, &f, t_k, format!("Mach {last_mach_floor:.0} passed")))?;
+            }
+            growth_history.push_back((t_k, response.log_growth));
+            while growth_history.len() > 2 && t_k - growth_history[1].0 >= growth_window_s {
+                growth_history.pop_front();
+            }
+            let growth_rate = match (growth_history.front(), growth_history.back()) {
+                (Some(&(t0, g0)), Some(&(t1, g1))) if t1 > t0 => (g1 - g0) / (t1 - t0),
+                _ => 0.0,
+            };
+            if t_k - growth_history[0].0 >= 0.999 * growth_window_s {
+                summary.max_finite_time_growth_rate_1_s = summary.max_finite_time_growth_rate_1_s.max(growth_rate);
+            }
+            let (q, q_dot): (Vec<f64>, Vec<f64>) = (
+                (0..n).map(|j| response.z[j] / plant.omega0[j] * config.initial_amplitude).collect(),
+                (0..n).map(|j| response.z[n + j] * config.initial_amplitude).collect(),
+            );
+            let temperature: Vec<f64> = temperature_x
+                .iter()
+                .map(|x| self.flight.temperature_k(&f.thermal_weights, x / l))
+                .collect();
+            observer
+                .response(&ResponseSample {
+                    t_s: t_k,
+                    index: k,
+                    flight: &f,
+                    q: &q,
+                    q_dot: &q_dot,
+                    log_growth: response.log_growth,
+                    growth_rate_1_s: growth_rate,
+                    temperature_k: &temperature,
+                })
+                .map_err(|e| observer_error(t_k, e))?;
+            summary.t_end_s = t_k;
+            summary.mach_end = f.mach;
+            summary.final_log_growth = response.log_growth;
+            if k == output_count || cancel.load(Ordering::Relaxed) {
+                if k < output_count {
+                    summary.status = RunStatus::Interrupted;
+                }
+                break;
+            }
+
+            // 3. Integrate to the next output time, split at flight breakpoints.
+            let t_next = output_time(k + 1);
+            let mut pieces = vec![t_k];
+            pieces.extend(breakpoints.iter().copied().filter(|&b| b > t_k && b < t_next));
+            pieces.push(t_next);
+            for piece in pieces.windows(2) {
+                let (a, b) = (piece[0], piece[1]);
+                let g_before = response.log_growth;
+                match config.integrator {
+                    IntegratorKind::Fast => {
+                        fast_interval(&mut plant, a, b, &mut response, &mut substeps, config.fast_tolerance, summary)?
+                    }
+                    IntegratorKind::Reference => reference_interval(&mut plant, a, b, &mut response, &mut h_reference, config, summary)?,
+                }
+                if summary.onset.is_none() && response.log_growth >= log_threshold {
+                    // g is smooth on the scale of a step: interpolate linearly in the piece.
+                    let frac = (log_threshold - g_before) / (response.log_growth - g_before);
+                    let t_hit = a + frac.clamp(0.0, 1.0) * (b - a);
+                    let at = plant.flight_state(t_hit)?;
+                    summary.onset = Some(Instant { time_s: t_hit, mach: at.mach, speed_m_s: at.speed_m_s });
+                    emit(observer, event_at(EventKind::Onset, &at, t_hit, format!(
+                        "instability onset: amplitude grew by {} (g = {log_threshold:.3})", config.onset_threshold
+                    )))?;
+                }
+            }
+            plant.trajectory.forget_before(t_k);
+        }
+        summary.frozen_log_growth = frozen_integral;
+        Ok(())
+    }
+}
+
+/// Attach the flight state to a numerical error.
+fn with_state(e: StructureError, f: &FlightState) -> StructureError {
+    match e {
+        StructureError::Numerical { t_s, message } => StructureError::Numerical {
+            t_s,
+            message: format!(
+                "{message} (v = {:.3} m/s, Mach {:.4}, accel {:.3} m/s2, fuel {:?} kg/m)",
+                f.speed_m_s, f.mach, f.accel_m_s2, f.fuel_kg_m
+            ),
+        },
+        other => other,
+    }
+}
+
+fn instant(trajectory: &mut FlightIntegrator, t: f64, fallback: &FlightState) -> Instant {
+    match trajectory.state_at(t) {
+        Ok(f) => Instant { time_s: t, mach: f.mach, speed_m_s: f.speed_m_s },
+        Err(_) => Instant { time_s: t, mach: fallback.mach, speed_m_s: fallback.speed_m_s },
+    }
+}
+
+fn event_at(kind: EventKind, f: &FlightState, t_s: f64, message: String) -> FlightEvent {
+    FlightEvent { t_s, mach: f.mach, speed_m_s: f.speed_m_s, kind, message }
+}
+
+fn renormalise(response: &mut Response, t: f64) -> Result<(), StructureError> {
+    let norm = response.z.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        return Err(StructureError::Numerical {
+            t_s: t,
+            message: format!("state norm became {norm} (non-finite or zero)"),
+        });
+    }
+    response.z /= norm;
+    response.log_growth += norm.ln();
+    Ok(())
+}
+
+/// Fast integrator over [a, b] in `substeps` equal Magnus steps, refined while the error
+/// estimate exceeds the tolerance.
+fn fast_interval(
+    plant: &mut Plant<'_>,
+    a: f64,
+    b: f64,
+    response: &mut Response,
+    substeps: &mut u64,
+    tolerance: f64,
+    summary: &mut RunSummary,
+) -> Result<(), StructureError> {
+    loop {
+        let k = *substeps;
+        let h = (b - a) / k as f64;
+        let mut z = response.z.clone();
+        let mut log_growth = 0.0;
+        let mut worst: f64 = 0.0;
+        for i in 0..k {
+            let t = a + i as f64 * h;
+            let (next, error) = magnus_step(plant, t, h, &z)?;
+            worst = worst.max(error);
+            let norm = next.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return Err(StructureError::Numerical { t_s: t, message: format!("state norm became {norm}") });
+            }
+            z = next / norm;
+            log_growth += norm.ln();
+        }
+        if worst > tolerance && k < 1 << 20 {
+            *substeps = k * 2;
+            summary.rejected_steps += k;
+            continue;
+        }
+        if worst > tolerance {
+            return Err(StructureError::Numerical {
+                t_s: a,
+                message: format!("fast integrator step underflow: error {worst:e} > {tolerance:e} with h = {h:e} s"),
+            });
+        }
+        summary.steps += k;
+        response.z = z;
+        response.log_growth += log_growth;
+        if worst < tolerance / 64.0 && k > 1 {
+            *substeps = k / 2;
+        }
+        return Ok(());
+    }
+}
+
+/// Reference integrator over [a, b]: one Dop853 run, restarted from the last state.
+fn reference_interval(
+    plant: &mut Plant<'_>,
+    a: f64,
+    b: f64,
+    response: &mut Response,
+    h_start: &mut f64,
+    config: &AnalysisConfig,
+    summary: &mut RunSummary,
+) -> Result<(), StructureError> {
+    let plant = std::cell::RefCell::new(plant);
+    let failure = std::cell::RefCell::new(None);
+    let system = ReferenceSystem { plant: &plant, failure: &failure };
+    let mut solver = ode_solvers::Dop853::from_param(
+        system,
+        a,
+        b,
+        b - a,
+        response.z.clone(),
+        config.reference_rtol,
+        config.reference_atol,
+        0.9,
+        0.0,
+        0.333,
+        6.0,
+        b - a,
+        h_start.min(b - a),
+        1_000_000,
+        u32::MAX, // no stiffness test: the step is bounded by the highest mode by design
+        ode_solvers::dop_shared::OutputType::Sparse,
+    );
+    let stats = solver.integrate();
+    let last = solver.y_out().last().cloned();
+    let reached = solver.x_out().last().copied().unwrap_or(a);
+    let steps_taken = solver.x_out().len().saturating_sub(1).max(1);
+    drop(solver);
+    if let Some(e) = failure.into_inner() {
+        return Err(e);
+    }
+    let stats = stats.map_err(|e| StructureError::Numerical { t_s: reached, message: format!("reference integrator failed: {e:?}") })?;
+    summary.steps += stats.accepted_steps as u64;
+    summary.rejected_steps += stats.rejected_steps as u64;
+    *h_start = (b - a) / steps_taken as f64;
+    let z = last.ok_or_else(|| StructureError::Numerical { t_s: a, message: "reference integrator produced no state".into() })?;
+    if (reached - b).abs() > 1e-9 * b.abs().max(1.0) {
+        return Err(StructureError::Numerical { t_s: reached, message: format!("reference integrator stopped at {reached} s before {b} s") });
+    }
+    response.z = z;
+    renormalise(response, b)
+}

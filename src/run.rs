@@ -1,0 +1,127 @@
+//! `hyperbeam run`: a scenario in the time domain.
+
+use crate::commands::{IntegratorArg, RunArgs, ensure_writable_dir};
+use crate::scenario::Scenario;
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::Path;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use structure::observer::{Fanout, FlightEvent, FlightObserver, ObserverError, ResponseSample, RunContext};
+use structure::simulation::{IntegratorKind, RunStatus, RunSummary, Simulation};
+
+/// A progress bar on a terminal, advanced by response samples.
+struct Progress {
+    bar: ProgressBar,
+}
+
+impl FlightObserver for Progress {
+    fn start(&mut self, context: &RunContext<'_>) -> Result<(), ObserverError> {
+        self.bar.set_length((context.t_end_s * 1000.0).round() as u64);
+        Ok(())
+    }
+    fn response(&mut self, sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
+        if sample.index % 50 == 0 {
+            self.bar.set_position((sample.t_s * 1000.0).round() as u64);
+            self.bar.set_message(format!("Ma {:.2}  g = {:.1}", sample.flight.mach, sample.log_growth));
+        }
+        Ok(())
+    }
+    fn event(&mut self, event: &FlightEvent) -> Result<(), ObserverError> {
+        self.bar.println(format!("  t = {:.4} s  Ma {:.3}: {}", event.t_s, event.mach, event.message));
+        Ok(())
+    }
+}
+
+/// Write a file under a temporary name, then rename it into place.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("json.partial");
+    std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot rename into place", path.display()))?;
+    Ok(())
+}
+
+/// Run the scenario; exit 0 when complete, 130 when interrupted, 1 on numerical failure.
+pub fn run(args: &RunArgs) -> Result<ExitCode> {
+    let scenario = Scenario::load(&args.scenario)?;
+    let mut config = scenario.file.analysis.clone();
+    if let Some(integrator) = args.integrator {
+        config.integrator = match integrator {
+            IntegratorArg::Fast => IntegratorKind::Fast,
+            IntegratorArg::Reference => IntegratorKind::Reference,
+        };
+    }
+    let mut flight = scenario.flight.clone();
+    if let Some(t) = args.until_s {
+        if !(t.is_finite() && t > 0.0) {
+            bail!("--until-s {t}: must be a number > 0");
+        }
+        if t < flight.t_end_s() {
+            flight = flight.with_end_s(t);
+        }
+    }
+    ensure_writable_dir(&args.out)?;
+    let model = scenario.model(Some(config.modes));
+
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let cancel = cancel.clone();
+        ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst)).context("cannot install the signal handler")?;
+    }
+
+    let mut progress = Progress {
+        bar: if std::io::stdout().is_terminal() {
+            let bar = ProgressBar::new(0);
+            bar.set_style(
+                ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} ms {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            bar
+        } else {
+            ProgressBar::hidden()
+        },
+    };
+    let mut fanout = Fanout::new();
+    fanout.push(&mut progress);
+    let simulation = Simulation {
+        model: &model,
+        flight: &flight,
+        config: &config,
+        scenario_name: &scenario.name,
+        scenario_toml: &scenario.text,
+    };
+    let summary = simulation.run(&mut fanout, &cancel);
+    drop(fanout);
+    progress.bar.finish_and_clear();
+
+    let mut value = serde_json::to_value(&summary)?;
+    value["scenario"] = serde_json::Value::String(scenario.path.display().to_string());
+    let summary_path = args.out.join("summary.json");
+    write_atomically(&summary_path, serde_json::to_string_pretty(&value)?.as_bytes())?;
+    print_summary(&summary, &scenario.name, &summary_path);
+    Ok(match summary.status {
+        RunStatus::Completed => ExitCode::SUCCESS,
+        RunStatus::Interrupted => ExitCode::from(130),
+        RunStatus::Failed => ExitCode::from(1),
+    })
+}
+
+fn print_summary(s: &RunSummary, name: &str, path: &Path) {
+    let show = |i: &Option<structure::simulation::Instant>| match i {
+        Some(i) => format!("t = {:.4} s, Mach {:.3}, v = {:.1} m/s", i.time_s, i.mach, i.speed_m_s),
+        None => "none".into(),
+    };
+    println!("{name}: {:?} at t = {:.4} s (Mach {:.3}), {:?} integrator, {} modes", s.status, s.t_end_s, s.mach_end, s.integrator, s.modes);
+    if let Some(e) = &s.error {
+        println!("  error: {e}");
+    }
+    println!("  final log-growth g      {:.3} (amplitude × e^{:.1})", s.final_log_growth, s.final_log_growth);
+    println!("  onset (g ≥ {:.3})       {}", s.onset_log_threshold, show(&s.onset));
+    println!("  frozen-time prediction  {}", show(&s.frozen_prediction));
+    println!("  K(1,1) ≤ 0              {}", show(&s.stiffness_critical));
+    println!("  divergence (M⁻¹K)       {}", show(&s.divergence));
+    println!("  steps {} (+{} redone), {} tracking instants, wall {:.3} s", s.steps, s.rejected_steps, s.tracking_instants, s.wall_s);
+    println!("  summary: {}", path.display());
+}

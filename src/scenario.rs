@@ -1,0 +1,105 @@
+//! Scenario files (`scenarios/*.toml`): `[vehicle]`, `[flight]`, `[model]`, `[analysis]`.
+//!
+//! Relative paths inside a scenario (vehicle file, thermal tables) are resolved against the
+//! scenario file's own directory, so a scenario runs from any working directory.
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use structure::simulation::AnalysisConfig;
+use structure::vehicle::VehicleConfig;
+use structure::{ModelConfig, StructuralModel, TemperatureProfile, Vehicle};
+use trajectory::{Flight, FlightConfig};
+
+/// `[vehicle]`: a file, or the vehicle written inline.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSection {
+    /// Path of a vehicle file, relative to the scenario.
+    pub file: Option<PathBuf>,
+    /// The vehicle itself (`[vehicle.inline]`).
+    pub inline: Option<VehicleConfig>,
+}
+
+/// A scenario file as written.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// One line saying what the scenario is.
+    #[serde(default)]
+    pub description: String,
+    /// The vehicle.
+    pub vehicle: VehicleSection,
+    /// The flight.
+    pub flight: FlightConfig,
+    /// Model switches.
+    #[serde(default)]
+    pub model: ModelConfig,
+    /// Time-loop and output settings.
+    #[serde(default)]
+    pub analysis: AnalysisConfig,
+}
+
+/// A loaded, validated scenario.
+pub struct Scenario {
+    /// File it came from.
+    pub path: PathBuf,
+    /// File stem.
+    pub name: String,
+    /// The text, recorded into outputs.
+    pub text: String,
+    /// Parsed contents.
+    pub file: ScenarioFile,
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// The flight.
+    pub flight: Flight,
+}
+
+impl Scenario {
+    /// Read, parse and validate a scenario.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read scenario", path.display()))?;
+        let file: ScenarioFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        let vehicle = match (&file.vehicle.file, &file.vehicle.inline) {
+            (Some(f), None) => Vehicle::from_file(&base.join(f))?,
+            (None, Some(inline)) => Vehicle::from_config(inline, path)?,
+            _ => bail!(
+                "{}: `vehicle`: expected exactly one of `file = \"...\"` or a `[vehicle.inline]` table",
+                path.display()
+            ),
+        };
+        file.analysis.validate(path)?;
+        let flight = Flight::new(&file.flight, &vehicle.fuel_region_list(), &base, path)?;
+        let name = path.file_stem().map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        Ok(Self { path: path.to_path_buf(), name, text, file, vehicle, flight })
+    }
+
+    /// Temperature profiles of the flight's thermal stations (ΔT of the mean of both sides).
+    pub fn temperature_profiles(&self) -> Vec<TemperatureProfile> {
+        station_profiles(&self.flight)
+    }
+
+    /// The structural model with `modes` elastic modes (the scenario's own when None).
+    pub fn model(&self, modes: Option<usize>) -> StructuralModel {
+        StructuralModel::new(
+            &self.vehicle,
+            self.file.model.switches(),
+            modes.unwrap_or(self.file.analysis.modes),
+            self.temperature_profiles(),
+        )
+    }
+}
+
+/// ΔT tables of a flight's stations, in the structure's form.
+pub fn station_profiles(flight: &Flight) -> Vec<TemperatureProfile> {
+    flight
+        .stations()
+        .iter()
+        .map(|s| TemperatureProfile::Table {
+            x_over_l: s.x_over_l.clone(),
+            delta_t_k: s.x_over_l.iter().map(|&x| s.delta_t_k(x)).collect(),
+        })
+        .collect()
+}
