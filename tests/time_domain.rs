@@ -100,3 +100,107 @@ fn fast_matches_reference_on_the_boost() {
     assert!(diff < 1e-4, "g differs by {diff}\n{table}");
     assert!(onset < 1e-3, "onset differs by {onset} s\n{table}");
 }
+
+const STEADY: &str = r#"
+[vehicle]
+file = "@ROOT@/assets/vehicles/x51a.toml"
+[flight]
+initial_speed_m_s = 340.0
+accel_m_s2 = @ACCEL@
+end = { duration_s = @DURATION@ }
+[analysis]
+modes = 6
+onset_threshold = 1e30
+"#;
+
+fn steady(dir: &std::path::Path, accel: f64, duration: f64) -> Scenario {
+    let body = STEADY.replace("@ACCEL@", &accel.to_string()).replace("@DURATION@", &duration.to_string());
+    Scenario::load(&scenario_file(dir, &format!("steady-{accel}"), &body)).expect("scenario")
+}
+
+/// At constant speed (Ma 1) the system is constant: once the fastest-growing mode dominates,
+/// g(t) = σ_max·t + ln|c| exactly, so the time-domain slope must equal the frozen-time growth
+/// rate. The other modes' contributions decay like e^(−(σ_max − σ₂)t) (σ_max − σ₂ ≈ 90 1/s: below
+/// 1e-8 after 0.3 s) and the integrator is exact for constant A; but the z-norm of one complex
+/// mode oscillates at twice its frequency, so we fit a least-squares slope over 0.3 s
+/// (~80 periods), which averages that ripple to well below 1e-3 relative.
+#[test]
+fn constant_speed_growth_equals_frozen_growth_rate() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenario = steady(dir.path(), 0.0, 0.6);
+    let (summary, samples) = run_collect(&scenario, None, |_| {});
+    let model = scenario.model(None);
+    let frozen = structure::analyze(
+        &model.assemble(&LoadState { speed_m_s: 340.0, fuel_kg_m: vec![250.8], ..Default::default() }),
+        0,
+        0.0,
+    )
+    .expect("analysis");
+    let sigma = frozen.max_growth_rate_1_s();
+    // Least-squares slope of g over [0.3, 0.6] s.
+    let tail = &samples[300..];
+    let n = tail.len() as f64;
+    let (mt, mg) = (tail.iter().map(|s| s.t_s).sum::<f64>() / n, tail.iter().map(|s| s.log_growth).sum::<f64>() / n);
+    let cov: f64 = tail.iter().map(|s| (s.t_s - mt) * (s.log_growth - mg)).sum();
+    let var: f64 = tail.iter().map(|s| (s.t_s - mt).powi(2)).sum();
+    let slope = cov / var;
+    assert!((slope - sigma).abs() < 1e-3 * sigma, "slope {slope} vs sigma {sigma}");
+    assert!(summary.frozen_log_growth > 0.0);
+}
+
+/// Slowly varying speed (v̇ = 2 m/s² from Ma 1): the onset from g(t) and the frozen-time
+/// prediction ∫σ_max dt differ only by the initial-state offset ln|c| (projection of z(0) on the
+/// dominant mode) divided by σ, plus the adiabatic drift. We measure the offset at constant
+/// speed and require the two onsets to agree within |ln c|/σ + 2 ms.
+#[test]
+fn slowly_varying_onset_agrees_with_frozen_prediction() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (constant, constant_samples) = run_collect(&steady(dir.path(), 0.0, 0.6), None, |_| {});
+    let sigma = constant.frozen_log_growth / constant.t_end_s;
+    let last = constant_samples.last().expect("samples");
+    let offset = (last.log_growth - sigma * last.t_s).abs();
+    let (varying, _) = run_collect(&steady(dir.path(), 2.0, 1.0), None, |_| {});
+    let onset = varying.onset.expect("onset").time_s;
+    let frozen = varying.frozen_prediction.expect("frozen prediction").time_s;
+    let tolerance = offset / sigma + 2e-3;
+    eprintln!("onset {onset:.5} s, frozen {frozen:.5} s, offset ln|c| = {offset:.4}, sigma = {sigma:.3}, tolerance {tolerance:.5} s");
+    assert!((onset - frozen).abs() < tolerance, "onset {onset} vs frozen {frozen}");
+}
+
+/// Order of accuracy: with fixed steps h (tolerance never triggers refinement) on the boost's
+/// first 0.2 s (smooth: v = 200t, 3 modes, ω_max = 2π·776 rad/s), halving h cuts the error in
+/// z(t_end) by ~2⁴ = 16 (Magnus 4) once ω_max·h ≲ 3; measured (error vs h = 1/51 200 s):
+/// h = 1.25 ms: 1.7e-5, 0.625 ms: 1.7e-6 (ratio 10, pre-asymptotic), 0.3125 ms: 1.0e-7 (17.3),
+/// 0.156 ms: 5.7e-9 (17.7). We require an observed order in [3.7, 4.3] on the last two halvings.
+#[test]
+fn fast_integrator_is_fourth_order() {
+    let scenario = boost();
+    let run = |rate: f64| {
+        let (summary, samples) = run_collect(&scenario, Some(0.2), |c| {
+            c.modes = 3;
+            c.fast_tolerance = 0.999;
+            c.response_rate_hz = rate;
+            c.tracking_rate_hz = 100.0;
+        });
+        assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
+        let s = samples.last().expect("sample").clone();
+        let scale = s.log_growth.exp();
+        (s.q.iter().chain(&s.q_dot).map(|x| x * scale).collect::<Vec<f64>>(), s.log_growth)
+    };
+    let (exact, _) = run(51200.0);
+    let mut table = String::from("     h (s)        error     ratio\n");
+    let mut errors = Vec::new();
+    for rate in [1600.0, 3200.0, 6400.0] {
+        let (z, _) = run(rate);
+        let norm = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let err = z.iter().zip(&exact).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt() / norm;
+        let ratio = errors.last().map_or(f64::NAN, |&e: &f64| e / err);
+        table.push_str(&format!("{:10.2e} {err:12.3e} {ratio:9.2}\n", 1.0 / rate));
+        errors.push(err);
+    }
+    eprintln!("{table}");
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!((3.7..=4.3).contains(&order), "observed order {order:.2}\n{table}");
+    }
+}

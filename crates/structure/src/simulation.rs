@@ -471,8 +471,7 @@ impl Simulation<'_> {
             matrices: SystemMatrices::zeros(n),
             load: LoadState::default(),
         };
-        let mut tracking_plant = self.flight.integrator();
-        let mut tracker = ModeTracker::new();
+        let (tracking_sender, tracking) = std::sync::mpsc::sync_channel(256);
         let log_threshold = config.onset_threshold.ln();
 
         // Breakpoints of the flight, strictly inside (0, t_end).
@@ -507,7 +506,7 @@ impl Simulation<'_> {
         let output_time = |k: u64| ((k as f64) * output_dt).min(t_end);
         let mut next_tracking: u64 = 0;
         let mut frozen_integral = 0.0;
-        let mut previous_sigma: Option<(f64, f64)> = None;
+        let mut previous_sigma: Option<(f64, f64, f64, f64)> = None;
         let mut last_mach_floor = f0.mach.floor();
         let mut growth_history: VecDeque<(f64, f64)> = VecDeque::new();
         let mut substeps: u64 = 1;
@@ -517,151 +516,215 @@ impl Simulation<'_> {
             observer.event(&event).map_err(|e| observer_error(event.t_s, e))
         };
 
-        for k in 0..=output_count {
-            let t_k = output_time(k);
-            // 1. Frozen-time tracking instants up to t_k.
-            while next_tracking <= tracking_count && (next_tracking as f64) * tracking_dt <= t_k + 1e-12 {
-                let t_m = ((next_tracking as f64) * tracking_dt).min(t_end);
-                let f = tracking_plant
-                    .state_at(t_m)
-                    .map_err(|e| StructureError::State { t_s: t_m, message: e.to_string() })?;
-                tracking_plant.forget_before(t_m);
-                model.check_thermal(t_m, &f.thermal_weights)?;
-                let load = LoadState {
-                    speed_m_s: f.speed_m_s,
-                    accel_m_s2: f.accel_m_s2,
-                    fuel_kg_m: f.fuel_kg_m.clone(),
-                    thermal_weights: f.thermal_weights.clone(),
+        let flight = self.flight;
+        std::thread::scope(|scope| {
+            // Owned by this closure: dropped on every exit path before the scope joins the
+            // tracking thread, which then stops at its next send.
+            let tracking = tracking;
+            scope.spawn(move || produce_tracking(model, flight, rigid, tracking_count, tracking_dt, t_end, tracking_sender));
+            for k in 0..=output_count {
+                let t_k = output_time(k);
+                // 1. Frozen-time tracking instants up to t_k (computed ahead on the other core).
+                while next_tracking <= tracking_count && (next_tracking as f64) * tracking_dt <= t_k + 1e-12 {
+                    let instant_m = match tracking.recv() {
+                        Ok(result) => result?,
+                        Err(_) => {
+                            return Err(StructureError::Numerical {
+                                t_s: t_k,
+                                message: "frozen-time tracking thread stopped".into(),
+                            });
+                        }
+                    };
+                    let TrackingInstant { index, t_s: t_m, flight: f, frozen, tracked } = instant_m;
+                    debug_assert_eq!(index, next_tracking);
+                    summary.tracking_instants += 1;
+                    let sigma = frozen.max_growth_rate_1_s();
+                    if let Some((t_prev, s_prev, mach_prev, speed_prev)) = previous_sigma {
+                        let before = frozen_integral;
+                        frozen_integral += 0.5 * (sigma + s_prev) * (t_m - t_prev);
+                        if summary.frozen_prediction.is_none() && frozen_integral >= log_threshold {
+                            // Trapezoid rule between instants; Mach and speed interpolated linearly.
+                            let frac = (log_threshold - before) / (frozen_integral - before);
+                            let t_hit = t_prev + frac * (t_m - t_prev);
+                            let hit = Instant {
+                                time_s: t_hit,
+                                mach: mach_prev + frac * (f.mach - mach_prev),
+                                speed_m_s: speed_prev + frac * (f.speed_m_s - speed_prev),
+                            };
+                            summary.frozen_prediction = Some(hit);
+                            emit(observer, FlightEvent {
+                                t_s: t_hit,
+                                mach: hit.mach,
+                                speed_m_s: hit.speed_m_s,
+                                kind: EventKind::FrozenPrediction,
+                                message: format!(
+                                    "frozen-time prediction: integral of max sigma reached ln({}) = {log_threshold:.3}",
+                                    config.onset_threshold
+                                ),
+                            })?;
+                        }
+                    }
+                    previous_sigma = Some((t_m, sigma, f.mach, f.speed_m_s));
+                    let k11 = frozen.k_diagonal[rigid];
+                    if summary.stiffness_critical.is_none() && k11 <= 0.0 {
+                        summary.stiffness_critical = Some(Instant { time_s: t_m, mach: f.mach, speed_m_s: f.speed_m_s });
+                        emit(observer, event_at(EventKind::StiffnessCritical, &f, t_m, format!(
+                            "K(1,1) = {k11:.4e} <= 0: the paper's critical speed (Mach {:.3})", f.mach
+                        )))?;
+                    }
+                    if summary.divergence.is_none() && frozen.is_divergent() {
+                        summary.divergence = Some(Instant { time_s: t_m, mach: f.mach, speed_m_s: f.speed_m_s });
+                        emit(observer, event_at(EventKind::Divergence, &f, t_m, format!(
+                            "M^-1 K has a real eigenvalue <= 0: static divergence (Mach {:.3})", f.mach
+                        )))?;
+                    }
+                    observer
+                        .modes(&ModesSample {
+                            t_s: t_m,
+                            index: next_tracking,
+                            flight: &f,
+                            modes: &tracked,
+                            k_diagonal: &frozen.k_diagonal,
+                            m_diagonal: &frozen.m_diagonal,
+                        })
+                        .map_err(|e| observer_error(t_m, e))?;
+                    next_tracking += 1;
+                }
+
+                // 2. The response sample at t_k.
+                let f = plant.flight_state(t_k)?;
+                while pending_events.front().is_some_and(|e| e.t_s <= t_k) {
+                    if let Some(mut e) = pending_events.pop_front() {
+                        let at = plant.flight_state(e.t_s)?;
+                        e.mach = at.mach;
+                        e.speed_m_s = at.speed_m_s;
+                        emit(observer, e)?;
+                    }
+                }
+                if f.mach.floor() > last_mach_floor {
+                    last_mach_floor = f.mach.floor();
+                    emit(observer, event_at(EventKind::MachMilestone, &f, t_k, format!("Mach {last_mach_floor:.0} passed")))?;
+                }
+                growth_history.push_back((t_k, response.log_growth));
+                while growth_history.len() > 2 && t_k - growth_history[1].0 >= growth_window_s {
+                    growth_history.pop_front();
+                }
+                let growth_rate = match (growth_history.front(), growth_history.back()) {
+                    (Some(&(t0, g0)), Some(&(t1, g1))) if t1 > t0 => (g1 - g0) / (t1 - t0),
+                    _ => 0.0,
                 };
-                let matrices = model.assemble(&load);
-                let frozen = analyze(&matrices, rigid, t_m).map_err(|e| with_state(e, &f))?;
-                let tracked = tracker.track(&frozen, rigid);
-                summary.tracking_instants += 1;
-                let sigma = frozen.max_growth_rate_1_s();
-                if let Some((t_prev, s_prev)) = previous_sigma {
-                    let before = frozen_integral;
-                    frozen_integral += 0.5 * (sigma + s_prev) * (t_m - t_prev);
-                    if summary.frozen_prediction.is_none() && frozen_integral >= log_threshold {
-                        let frac = (log_threshold - before) / (frozen_integral - before);
-                        let t_hit = t_prev + frac * (t_m - t_prev);
-                        summary.frozen_prediction = Some(instant(&mut tracking_plant, t_hit, &f));
-                        emit(observer, event_at(EventKind::FrozenPrediction, &f, t_hit, format!(
-                            "frozen-time prediction: integral of max sigma reached ln({}) = {log_threshold:.3}",
-                            config.onset_threshold
+                if t_k - growth_history[0].0 >= 0.999 * growth_window_s {
+                    summary.max_finite_time_growth_rate_1_s = summary.max_finite_time_growth_rate_1_s.max(growth_rate);
+                }
+                let (q, q_dot): (Vec<f64>, Vec<f64>) = (
+                    (0..n).map(|j| response.z[j] / plant.omega0[j] * config.initial_amplitude).collect(),
+                    (0..n).map(|j| response.z[n + j] * config.initial_amplitude).collect(),
+                );
+                let temperature: Vec<f64> = temperature_x
+                    .iter()
+                    .map(|x| self.flight.temperature_k(&f.thermal_weights, x / l))
+                    .collect();
+                observer
+                    .response(&ResponseSample {
+                        t_s: t_k,
+                        index: k,
+                        flight: &f,
+                        q: &q,
+                        q_dot: &q_dot,
+                        log_growth: response.log_growth,
+                        growth_rate_1_s: growth_rate,
+                        temperature_k: &temperature,
+                    })
+                    .map_err(|e| observer_error(t_k, e))?;
+                summary.t_end_s = t_k;
+                summary.mach_end = f.mach;
+                summary.final_log_growth = response.log_growth;
+                if k == output_count || cancel.load(Ordering::Relaxed) {
+                    if k < output_count {
+                        summary.status = RunStatus::Interrupted;
+                    }
+                    break;
+                }
+
+                // 3. Integrate to the next output time, split at flight breakpoints.
+                let t_next = output_time(k + 1);
+                let mut pieces = vec![t_k];
+                pieces.extend(breakpoints.iter().copied().filter(|&b| b > t_k && b < t_next));
+                pieces.push(t_next);
+                for piece in pieces.windows(2) {
+                    let (a, b) = (piece[0], piece[1]);
+                    let g_before = response.log_growth;
+                    match config.integrator {
+                        IntegratorKind::Fast => {
+                            fast_interval(&mut plant, a, b, &mut response, &mut substeps, config.fast_tolerance, summary)?
+                        }
+                        IntegratorKind::Reference => reference_interval(&mut plant, a, b, &mut response, &mut h_reference, config, summary)?,
+                    }
+                    if summary.onset.is_none() && response.log_growth >= log_threshold {
+                        // g is smooth on the scale of a step: interpolate linearly in the piece.
+                        let frac = (log_threshold - g_before) / (response.log_growth - g_before);
+                        let t_hit = a + frac.clamp(0.0, 1.0) * (b - a);
+                        let at = plant.flight_state(t_hit)?;
+                        summary.onset = Some(Instant { time_s: t_hit, mach: at.mach, speed_m_s: at.speed_m_s });
+                        emit(observer, event_at(EventKind::Onset, &at, t_hit, format!(
+                            "instability onset: amplitude grew by {} (g = {log_threshold:.3})", config.onset_threshold
                         )))?;
                     }
                 }
-                previous_sigma = Some((t_m, sigma));
-                let k11 = matrices.stiffness[(rigid, rigid)];
-                if summary.stiffness_critical.is_none() && k11 <= 0.0 {
-                    summary.stiffness_critical = Some(Instant { time_s: t_m, mach: f.mach, speed_m_s: f.speed_m_s });
-                    emit(observer, event_at(EventKind::StiffnessCritical, &f, t_m, format!(
-                        "K(1,1) = {k11:.4e} <= 0: the paper's critical speed (Mach {:.3})", f.mach
-                    )))?;
-                }
-                if summary.divergence.is_none() && frozen.is_divergent() {
-                    summary.divergence = Some(Instant { time_s: t_m, mach: f.mach, speed_m_s: f.speed_m_s });
-                    emit(observer, event_at(EventKind::Divergence, &f, t_m, format!(
-                        "M^-1 K has a real eigenvalue <= 0: static divergence (Mach {:.3})", f.mach
-                    )))?;
-                }
-                observer
-                    .modes(&ModesSample {
-                        t_s: t_m,
-                        index: next_tracking,
-                        flight: &f,
-                        modes: &tracked,
-                        k_diagonal: &frozen.k_diagonal,
-                        m_diagonal: &frozen.m_diagonal,
-                    })
-                    .map_err(|e| observer_error(t_m, e))?;
-                next_tracking += 1;
+                plant.trajectory.forget_before(t_k);
             }
+            summary.frozen_log_growth = frozen_integral;
+            Ok(())
+        })
+    }
+}
 
-            // 2. The response sample at t_k.
-            let f = plant.flight_state(t_k)?;
-            while pending_events.front().is_some_and(|e| e.t_s <= t_k) {
-                if let Some(mut e) = pending_events.pop_front() {
-                    let at = plant.flight_state(e.t_s)?;
-                    e.mach = at.mach;
-                    e.speed_m_s = at.speed_m_s;
-                    emit(observer, e)?;
-                }
-            }
-            if f.mach.floor() > last_mach_floor {
-                last_mach_floor = f.mach.floor();
-                emit(observer, event_at(EventKind::MachMilestone, &f, t_k, format!("Mach {last_mach_floor:.0} passed")))?;
-            }
-            growth_history.push_back((t_k, response.log_growth));
-            while growth_history.len() > 2 && t_k - growth_history[1].0 >= growth_window_s {
-                growth_history.pop_front();
-            }
-            let growth_rate = match (growth_history.front(), growth_history.back()) {
-                (Some(&(t0, g0)), Some(&(t1, g1))) if t1 > t0 => (g1 - g0) / (t1 - t0),
-                _ => 0.0,
+/// One frozen-time analysis, computed ahead by the tracking thread.
+struct TrackingInstant {
+    index: u64,
+    t_s: f64,
+    flight: FlightState,
+    frozen: crate::modal::FrozenModes,
+    tracked: Vec<crate::observer::TrackedMode>,
+}
+
+/// The tracking thread: frozen-time analyses at t = m/rate, in order, into a bounded channel
+/// (so it runs at most 256 instants ahead; it stops when the receiver is gone).
+fn produce_tracking(
+    model: &StructuralModel,
+    flight: &Flight,
+    rigid: usize,
+    count: u64,
+    dt: f64,
+    t_end: f64,
+    sender: std::sync::mpsc::SyncSender<Result<TrackingInstant, StructureError>>,
+) {
+    let mut trajectory = flight.integrator();
+    let mut tracker = ModeTracker::new();
+    let mut matrices = SystemMatrices::zeros(model.dof());
+    for index in 0..=count {
+        let t_s = ((index as f64) * dt).min(t_end);
+        let result = (|| {
+            let f = trajectory
+                .state_at(t_s)
+                .map_err(|e| StructureError::State { t_s, message: e.to_string() })?;
+            trajectory.forget_before(t_s);
+            model.check_thermal(t_s, &f.thermal_weights)?;
+            let load = LoadState {
+                speed_m_s: f.speed_m_s,
+                accel_m_s2: f.accel_m_s2,
+                fuel_kg_m: f.fuel_kg_m.clone(),
+                thermal_weights: f.thermal_weights.clone(),
             };
-            if t_k - growth_history[0].0 >= 0.999 * growth_window_s {
-                summary.max_finite_time_growth_rate_1_s = summary.max_finite_time_growth_rate_1_s.max(growth_rate);
-            }
-            let (q, q_dot): (Vec<f64>, Vec<f64>) = (
-                (0..n).map(|j| response.z[j] / plant.omega0[j] * config.initial_amplitude).collect(),
-                (0..n).map(|j| response.z[n + j] * config.initial_amplitude).collect(),
-            );
-            let temperature: Vec<f64> = temperature_x
-                .iter()
-                .map(|x| self.flight.temperature_k(&f.thermal_weights, x / l))
-                .collect();
-            observer
-                .response(&ResponseSample {
-                    t_s: t_k,
-                    index: k,
-                    flight: &f,
-                    q: &q,
-                    q_dot: &q_dot,
-                    log_growth: response.log_growth,
-                    growth_rate_1_s: growth_rate,
-                    temperature_k: &temperature,
-                })
-                .map_err(|e| observer_error(t_k, e))?;
-            summary.t_end_s = t_k;
-            summary.mach_end = f.mach;
-            summary.final_log_growth = response.log_growth;
-            if k == output_count || cancel.load(Ordering::Relaxed) {
-                if k < output_count {
-                    summary.status = RunStatus::Interrupted;
-                }
-                break;
-            }
-
-            // 3. Integrate to the next output time, split at flight breakpoints.
-            let t_next = output_time(k + 1);
-            let mut pieces = vec![t_k];
-            pieces.extend(breakpoints.iter().copied().filter(|&b| b > t_k && b < t_next));
-            pieces.push(t_next);
-            for piece in pieces.windows(2) {
-                let (a, b) = (piece[0], piece[1]);
-                let g_before = response.log_growth;
-                match config.integrator {
-                    IntegratorKind::Fast => {
-                        fast_interval(&mut plant, a, b, &mut response, &mut substeps, config.fast_tolerance, summary)?
-                    }
-                    IntegratorKind::Reference => reference_interval(&mut plant, a, b, &mut response, &mut h_reference, config, summary)?,
-                }
-                if summary.onset.is_none() && response.log_growth >= log_threshold {
-                    // g is smooth on the scale of a step: interpolate linearly in the piece.
-                    let frac = (log_threshold - g_before) / (response.log_growth - g_before);
-                    let t_hit = a + frac.clamp(0.0, 1.0) * (b - a);
-                    let at = plant.flight_state(t_hit)?;
-                    summary.onset = Some(Instant { time_s: t_hit, mach: at.mach, speed_m_s: at.speed_m_s });
-                    emit(observer, event_at(EventKind::Onset, &at, t_hit, format!(
-                        "instability onset: amplitude grew by {} (g = {log_threshold:.3})", config.onset_threshold
-                    )))?;
-                }
-            }
-            plant.trajectory.forget_before(t_k);
+            model.assemble_into(&load, &mut matrices);
+            let frozen = analyze(&matrices, rigid, t_s).map_err(|e| with_state(e, &f))?;
+            let tracked = tracker.track(&frozen, rigid);
+            Ok(TrackingInstant { index, t_s, flight: f, frozen, tracked })
+        })();
+        let failed = result.is_err();
+        if sender.send(result).is_err() || failed {
+            return;
         }
-        summary.frozen_log_growth = frozen_integral;
-        Ok(())
     }
 }
 
@@ -676,13 +739,6 @@ fn with_state(e: StructureError, f: &FlightState) -> StructureError {
             ),
         },
         other => other,
-    }
-}
-
-fn instant(trajectory: &mut FlightIntegrator, t: f64, fallback: &FlightState) -> Instant {
-    match trajectory.state_at(t) {
-        Ok(f) => Instant { time_s: t, mach: f.mach, speed_m_s: f.speed_m_s },
-        Err(_) => Instant { time_s: t, mach: fallback.mach, speed_m_s: fallback.speed_m_s },
     }
 }
 
