@@ -248,3 +248,26 @@ fn tracking_survives_complex_pair_turning_real() {
     }
     assert!(saw_real_pair, "the sweep should pass the divergence of mode 1");
 }
+
+/// Rayleigh–Ritz: undamped f₁, f₂ converge from above as modes are added, for both bases; by
+/// n = 10 → 20 they move by less than 0.1 % (docs/convergence.md holds the full table).
+#[test]
+fn frequencies_converge_from_above_with_the_number_of_modes() {
+    for basis in [BasisKind::Paper, BasisKind::WithRigidModes] {
+        let switches = ModelConfig { basis, ..Default::default() }.switches();
+        let mut previous: Option<(f64, f64)> = None;
+        for n in [2, 4, 6, 10, 20] {
+            let model = StructuralModel::new(&Vehicle::x51a(), switches, n, vec![]);
+            let r = model.basis().rigid_count();
+            let frozen = analyze(&model.assemble(&x51a_load(0.0, 0.0, PAPER_FUEL_KG_M, vec![])), r, 0.0).expect("analysis");
+            let f: Vec<f64> = frozen.undamped.iter().filter(|m| m.kind == ModeKind::Elastic).map(|m| m.frequency_hz).collect();
+            if let Some((f1, f2)) = previous {
+                assert!(f[0] <= f1 * (1.0 + 1e-12) && f[1] <= f2 * (1.0 + 1e-12), "{basis:?} n = {n}");
+                if n == 20 {
+                    assert!((f1 - f[0]) / f[0] < 1e-3 && (f2 - f[1]) / f[1] < 1e-3, "{basis:?}");
+                }
+            }
+            previous = Some((f[0], f[1]));
+        }
+    }
+}
