@@ -1,6 +1,6 @@
 //! Quick measurement (not a benchmark): time to record a synthetic flight with each recorder.
 //!
-//! `cargo run --release -p recorder --example record_timing -- [SECONDS] [OUT_DIR]`
+//! `cargo run --release -p recorder --example record_timing -- [SECONDS] [OUT_DIR] [BEAM_RATE_HZ]`
 //! (default 10 s of flight at the loop's 2 kHz output and 100 Hz tracking, default options:
 //! 1 kHz response and beam). Prints wall time, samples per second and file sizes.
 
@@ -22,6 +22,10 @@ fn main() -> anyhow::Result<()> {
         .next()
         .map_or_else(std::env::temp_dir, std::path::PathBuf::from);
     std::fs::create_dir_all(&out)?;
+    let options = RecorderOptions {
+        beam_rate_hz: args.next().map_or(Ok(1000.0), |s| s.parse())?,
+        ..RecorderOptions::default()
+    };
     let flight = common::Synthetic::new(seconds);
     let samples = flight.response_samples();
     println!(
@@ -29,6 +33,7 @@ fn main() -> anyhow::Result<()> {
         common::RESPONSE_RATE_HZ,
         flight.tracking_samples()
     );
+    println!("beam at {} Hz", options.beam_rate_hz);
     let run = |name: &str, observer: &mut dyn FlightObserver| -> anyhow::Result<f64> {
         let start = Instant::now();
         common::drive(observer, &flight).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
@@ -42,12 +47,12 @@ fn main() -> anyhow::Result<()> {
     };
     let baseline = run("no-op", &mut Nothing)?;
     let mcap_path = out.join("synthetic.mcap");
-    let mut mcap = McapRecorder::create(&mcap_path, RecorderOptions::default())?;
+    let mut mcap = McapRecorder::create(&mcap_path, options.clone())?;
     let t_mcap = run("mcap", &mut mcap)?;
     drop(mcap);
     let rrd_path = out.join("synthetic.rrd");
     let start = Instant::now();
-    let mut rrd = RerunRecorder::save(&rrd_path, RecorderOptions::default())?;
+    let mut rrd = RerunRecorder::save(&rrd_path, options)?;
     let t_rrd = run("rerun", &mut rrd)?;
     drop(rrd);
     let t_rrd_total = start.elapsed().as_secs_f64();

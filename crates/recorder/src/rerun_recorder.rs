@@ -8,7 +8,7 @@ use crate::messages::{
 };
 use crate::options::{Decimator, RecorderOptions, index_to_ns, seconds_to_ns};
 use rerun::blueprint::{
-    Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
+    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
     TextDocumentView, TextLogView, TimeSeriesView, Vertical,
 };
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeCell, TimeColumn};
@@ -383,6 +383,14 @@ impl RerunRecorder {
         )
         .map_err(err)?;
 
+        for (entity, name) in [
+            (ENTITY_LOG_GROWTH, "g = ln(|z|/|z0|)"),
+            (ENTITY_GROWTH_RATE, "dg/dt (response)"),
+        ] {
+            rec.log_static(entity, &rerun::SeriesLines::new().with_names([name]))
+                .map_err(err)?;
+        }
+
         let grid = BeamGrid::new(context.basis, options.beam_points);
         rec.log_static("/beam", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
             .map_err(err)?;
@@ -535,6 +543,21 @@ impl RerunRecorder {
         }
         let ns = index_to_ns(sample.index, run.tracking_rate_hz) as i64;
         for mode in sample.modes {
+            if !run.modes.contains_key(&mode.mode) {
+                // First sight of this mode: name its series "mode m" in every plot.
+                // Same colour as its drawn shape, so a mode reads alike in every view.
+                let label = format!("mode {}", mode.mode);
+                let [r, g, b] = mode_rgb(mode.mode);
+                for name in MODE_SCALARS {
+                    rec.log_static(
+                        mode_entity(mode.mode, name),
+                        &rerun::SeriesLines::new()
+                            .with_names([label.as_str()])
+                            .with_colors([rerun::Color::from_rgb(r, g, b)]),
+                    )
+                    .map_err(|e| stream_error(&destination, e))?;
+                }
+            }
             let batch = run.modes.entry(mode.mode).or_insert_with(|| {
                 SeriesBatch::new(
                     MODE_SCALARS
@@ -690,6 +713,9 @@ fn blueprint(modes: usize, shapes: usize, fuel_regions: &[String]) -> Blueprint 
         TimeSeriesView::new("Temperature (K)")
             .with_contents(["+ /flight/temperature_k/**"])
             .into(),
+        BarChartView::new("T(x) (K)")
+            .with_contents([format!("+ {ENTITY_TEMPERATURE_PROFILE}")])
+            .into(),
         TimeSeriesView::new("Paper's diagonal f (Hz)")
             .with_contents(per_mode("diagonal_hz"))
             .into(),
@@ -719,6 +745,16 @@ fn blueprint(modes: usize, shapes: usize, fuel_regions: &[String]) -> Blueprint 
             .with_row_shares([0.45, 0.3, 0.25])
             .into(),
     ]))
+}
+
+impl Drop for RerunRecorder {
+    /// Without `finish` (an early return, an unwinding panic): send what is buffered and flush,
+    /// so the `.rrd` still ends with its footer. Errors cannot be reported here.
+    fn drop(&mut self) {
+        if self.stream.is_some() {
+            let _ = self.end(&serde_json::Value::Null);
+        }
+    }
 }
 
 impl FlightObserver for RerunRecorder {

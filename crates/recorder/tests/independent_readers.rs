@@ -52,7 +52,7 @@ fn python_mcap_reader_and_pymcap_cli_doctor() -> Result<()> {
     let mut mcap = McapRecorder::create(&path, RecorderOptions::default())?;
     common::drive(&mut mcap, &flight).map_err(|e| anyhow::anyhow!("{e}"))?;
 
-    let response = (flight.response_samples() + 1) / 2;
+    let response = flight.response_samples().div_ceil(2);
     let expected = serde_json::json!({
         "counts": {
             "/flight/state": response,

@@ -76,7 +76,7 @@ fn round_trip_numbers_counts_schemas_attachments() -> Result<()> {
     });
     let count = |topic: &str| stats.channel_message_counts[&by_topic[topic]];
     // Response at 2 kHz, recorded at 1 kHz: indices 0, 2, ..., 4000.
-    let response_msgs = (flight.response_samples() + 1) / 2;
+    let response_msgs = flight.response_samples().div_ceil(2);
     assert_eq!(count("/response"), response_msgs);
     assert_eq!(count("/flight/state"), response_msgs);
     assert_eq!(

@@ -6,15 +6,15 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum StructureError {
     /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    #[error("{}: cannot read: {cause}", file.display())]
     Io {
         /// The file.
         file: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (in the message, not chained, so it is said once).
+        cause: std::io::Error,
     },
     /// TOML syntax error, unknown key or wrong type (the message carries line:column).
-    #[error("{file}: {message}")]
+    #[error("{}: {message}", file.display())]
     Parse {
         /// The file.
         file: PathBuf,
@@ -22,7 +22,7 @@ pub enum StructureError {
         message: String,
     },
     /// A value outside its physical range.
-    #[error("{file}: `{key}` = {value}: {expected}")]
+    #[error("{}: `{key}` = {value}: {expected}", file.display())]
     Invalid {
         /// The file.
         file: PathBuf,

@@ -93,6 +93,10 @@ pub struct AnalysisConfig {
     pub reference_atol: f64,
     /// Window of the finite-time growth rate, in periods of mode 1 at t = 0.
     pub growth_window_periods: f64,
+    /// `[analysis.recording]`: sampling options of the recorders, passed through untouched
+    /// (the structure knows no file format; the `recorder` crate validates them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recording: Option<toml::Table>,
 }
 
 fn is_uniform(s: &InitialState) -> bool {
@@ -113,6 +117,7 @@ impl Default for AnalysisConfig {
             reference_rtol: 1e-10,
             reference_atol: 1e-12,
             growth_window_periods: 3.0,
+            recording: None,
         }
     }
 }

@@ -285,9 +285,9 @@ fn check_material(file: &Path, key: &str, m: &MaterialConfig) -> Result<(), Stru
 impl Vehicle {
     /// Read and validate a vehicle file.
     pub fn from_file(path: &Path) -> Result<Self, StructureError> {
-        let text = std::fs::read_to_string(path).map_err(|source| StructureError::Io {
+        let text = std::fs::read_to_string(path).map_err(|cause| StructureError::Io {
             file: path.to_path_buf(),
-            source,
+            cause,
         })?;
         Self::from_toml_str(&text, path)
     }

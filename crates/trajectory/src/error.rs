@@ -29,7 +29,7 @@ pub enum TrajectoryError {
         expected: String,
     },
     /// A thermal table named by the scenario cannot be read.
-    #[error("{}: cannot read the thermal table `{}` named by `{key}`: {source}", scenario.display(), file.display())]
+    #[error("{}: cannot read the thermal table `{}` named by `{key}`: {cause}", scenario.display(), file.display())]
     TableRead {
         /// The scenario file naming the table.
         scenario: PathBuf,
@@ -37,9 +37,8 @@ pub enum TrajectoryError {
         key: String,
         /// The table file (resolved path).
         file: PathBuf,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
+        /// The I/O error (in the message, not chained, so it is said once).
+        cause: std::io::Error,
     },
     /// A line of a thermal table is malformed.
     #[error("{}, line {line}: found {found}; expected {expected}", file.display())]

@@ -582,11 +582,11 @@ fn build_thermal(
         } else {
             base_dir.join(&station.file)
         };
-        let text = std::fs::read_to_string(&path).map_err(|source| TrajectoryError::TableRead {
+        let text = std::fs::read_to_string(&path).map_err(|cause| TrajectoryError::TableRead {
             scenario: check.source.to_path_buf(),
             key: format!("{key}.file"),
             file: path.clone(),
-            source,
+            cause,
         })?;
         stations.push(ThermalStation::from_csv_text(mach, &path, &text)?);
     }
