@@ -12,7 +12,9 @@ use structure::observer::TrackedMode;
 use structure::reference::PAPER_SPEED_OF_SOUND_M_S;
 use structure::simulation::MAX_MODES;
 use structure::tracking::ModeTracker;
-use structure::{BasisKind, FrozenModes, LoadState, ModeKind, ModelConfig, StructuralModel, Vehicle, analyze};
+use structure::{
+    BasisKind, FrozenModes, LoadState, ModeKind, ModelConfig, StructuralModel, Vehicle, analyze,
+};
 
 /// The flight state and model of a frozen-time analysis.
 #[derive(Args, Clone, Debug)]
@@ -112,7 +114,10 @@ impl StateArgs {
                 BasisArg::WithRigidModes => BasisKind::WithRigidModes,
             };
         }
-        let modes = self.modes.or(scenario.as_ref().map(|s| s.file.analysis.modes)).unwrap_or(6);
+        let modes = self
+            .modes
+            .or(scenario.as_ref().map(|s| s.file.analysis.modes))
+            .unwrap_or(6);
         if !(1..=MAX_MODES).contains(&modes) {
             bail!("--modes = {modes}: must be an integer in 1..={MAX_MODES}");
         }
@@ -120,9 +125,15 @@ impl StateArgs {
             (Some(s), Some(mach)) => {
                 check_finite("thermal-mach", mach, 0.0, 100.0)?;
                 if s.flight.stations().is_empty() {
-                    bail!("--thermal-mach: scenario {} has no thermal tables ([flight.thermal] mode = \"tables\")", s.path.display());
+                    bail!(
+                        "--thermal-mach: scenario {} has no thermal tables ([flight.thermal] mode = \"tables\")",
+                        s.path.display()
+                    );
                 }
-                (s.temperature_profiles(), s.flight.thermal_weights_at_mach(mach))
+                (
+                    s.temperature_profiles(),
+                    s.flight.thermal_weights_at_mach(mach),
+                )
             }
             (Some(s), None) => {
                 let profiles = s.temperature_profiles();
@@ -143,9 +154,17 @@ impl StateArgs {
             Some(m) => format!("heating of the Ma {m} field"),
             None => "no heating".into(),
         };
-        let label = format!("{} | fuel {:?} kg/m | accel {} m/s2 | {heating}", vehicle.name, fuel_kg_m, self.accel_m_s2);
+        let label = format!(
+            "{} | fuel {:?} kg/m | accel {} m/s2 | {heating}",
+            vehicle.name, fuel_kg_m, self.accel_m_s2
+        );
         let model = StructuralModel::new(&vehicle, config.switches(), modes, profiles);
-        Ok(Setup { model, fuel_kg_m, thermal_weights, label })
+        Ok(Setup {
+            model,
+            fuel_kg_m,
+            thermal_weights,
+            label,
+        })
     }
 }
 
@@ -162,7 +181,11 @@ impl Setup {
     fn analyze(&self, speed_m_s: f64, accel_m_s2: f64) -> Result<FrozenModes> {
         let load = self.load(speed_m_s, accel_m_s2);
         self.model.check_thermal(0.0, &load.thermal_weights)?;
-        Ok(analyze(&self.model.assemble(&load), self.model.basis().rigid_count(), 0.0)?)
+        Ok(analyze(
+            &self.model.assemble(&load),
+            self.model.basis().rigid_count(),
+            0.0,
+        )?)
     }
 }
 
@@ -191,7 +214,13 @@ fn print_modes_table(modes: &[TrackedMode]) {
         };
         println!(
             "{:>5}  {:<8} {:>12.3} {:>12.3} {:>12.3} {:>12.4} {:>10.4}",
-            m.mode, kind, m.diagonal_hz, m.undamped_hz, m.frequency_hz, m.growth_rate_1_s, m.damping_ratio
+            m.mode,
+            kind,
+            m.diagonal_hz,
+            m.undamped_hz,
+            m.frequency_hz,
+            m.growth_rate_1_s,
+            m.damping_ratio
         );
     }
 }
@@ -230,13 +259,21 @@ pub fn modes(args: &ModesArgs) -> Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!("{}", setup.label);
-        println!("v = {speed:.3} m/s (Ma {:.4} at {sound} m/s), basis {:?}\n", speed / sound, setup.model.basis().kind());
+        println!(
+            "v = {speed:.3} m/s (Ma {:.4} at {sound} m/s), basis {:?}\n",
+            speed / sound,
+            setup.model.basis().kind()
+        );
         print_modes_table(&tracked);
         println!(
             "\nK(1,1) = {:.6e}, M(1,1) = {:.6e}{}",
             frozen.k_diagonal[setup.model.basis().rigid_count()],
             frozen.m_diagonal[setup.model.basis().rigid_count()],
-            if frozen.is_divergent() { "  — M⁻¹K has a real eigenvalue ≤ 0 (divergence)" } else { "" }
+            if frozen.is_divergent() {
+                "  — M⁻¹K has a real eigenvalue ≤ 0 (divergence)"
+            } else {
+                ""
+            }
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -249,9 +286,15 @@ fn parse_range(text: &str) -> Result<Vec<f64>> {
         bail!("--mach {text}: expected START:STOP:STEP, e.g. 0:7:0.01");
     };
     let number = |s: &str, name: &str| -> Result<f64> {
-        s.trim().parse::<f64>().with_context(|| format!("--mach {text}: {name} `{s}` is not a number"))
+        s.trim()
+            .parse::<f64>()
+            .with_context(|| format!("--mach {text}: {name} `{s}` is not a number"))
     };
-    let (start, stop, step) = (number(start, "START")?, number(stop, "STOP")?, number(step, "STEP")?);
+    let (start, stop, step) = (
+        number(start, "START")?,
+        number(stop, "STOP")?,
+        number(step, "STEP")?,
+    );
     if !(start.is_finite() && stop.is_finite() && start >= 0.0 && stop >= start && stop <= 100.0) {
         bail!("--mach {text}: need 0 <= START <= STOP <= 100");
     }
@@ -292,7 +335,11 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode> {
     for (&mach, f) in machs.iter().zip(&frozen) {
         let tracked = tracker.track(f, rigid);
         let sigma = f.max_growth_rate_1_s();
-        let scale = f.full.iter().map(|m| m.eigenvalue.norm()).fold(1.0, f64::max);
+        let scale = f
+            .full
+            .iter()
+            .map(|m| m.eigenvalue.norm())
+            .fold(1.0, f64::max);
         if critical.is_none() && f.k_diagonal[rigid] <= 0.0 {
             critical = Some(mach);
         }
@@ -302,7 +349,9 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode> {
         if growth.is_none() && sigma > 1e-9 * scale {
             growth = Some(mach);
         }
-        let complex_pair = f.undamped.iter().any(|u| u.kind == ModeKind::Elastic && u.eigenvalue.im.abs() > 1e-9 * u.eigenvalue.norm());
+        let complex_pair = f.undamped.iter().any(|u| {
+            u.kind == ModeKind::Elastic && u.eigenvalue.im.abs() > 1e-9 * u.eigenvalue.norm()
+        });
         if flutter.is_none() && complex_pair {
             flutter = Some(mach);
         }
@@ -320,7 +369,9 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode> {
         let n = rows.first().map_or(0, |r| r.1.len());
         let mut header = String::from("mach,speed_m_s,k11,k22,max_growth_rate_1_s,divergent");
         for j in 1..=n {
-            header.push_str(&format!(",f{j}_diagonal_hz,f{j}_undamped_hz,f{j}_hz,sigma{j}_1_s"));
+            header.push_str(&format!(
+                ",f{j}_diagonal_hz,f{j}_undamped_hz,f{j}_hz,sigma{j}_1_s"
+            ));
         }
         let mut out = String::with_capacity(rows.len() * 200);
         out.push_str(&header);
@@ -334,7 +385,10 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode> {
                 f.is_divergent()
             ));
             for m in tracked {
-                out.push_str(&format!(",{},{},{},{}", m.diagonal_hz, m.undamped_hz, m.frequency_hz, m.growth_rate_1_s));
+                out.push_str(&format!(
+                    ",{},{},{},{}",
+                    m.diagonal_hz, m.undamped_hz, m.frequency_hz, m.growth_rate_1_s
+                ));
             }
             out.push('\n');
         }
@@ -351,10 +405,16 @@ pub fn sweep(args: &SweepArgs) -> Result<ExitCode> {
                 modes: tracked.iter().map(mode_json).collect(),
             })
             .collect();
-        println!("{}", serde_json::to_string(&json!({ "rows": rows, "summary": summary }))?);
+        println!(
+            "{}",
+            serde_json::to_string(&json!({ "rows": rows, "summary": summary }))?
+        );
     } else {
         println!("{}", setup.label);
-        println!("{:>8} {:>12} {:>12} {:>12} {:>12}", "Mach", "K(1,1)", "f1 diag Hz", "f1 full Hz", "max σ 1/s");
+        println!(
+            "{:>8} {:>12} {:>12} {:>12} {:>12}",
+            "Mach", "K(1,1)", "f1 diag Hz", "f1 full Hz", "max σ 1/s"
+        );
         let every = (rows.len() / 40).max(1);
         for (i, (mach, tracked, sigma, f)) in rows.iter().enumerate() {
             if i % every == 0 || i + 1 == rows.len() {
@@ -405,7 +465,9 @@ pub fn flight(args: &FlightArgs) -> Result<ExitCode> {
     let mut rows = Vec::with_capacity(times.len());
     for &t in &times {
         let s = integrator.state_at(t)?;
-        let temps: Vec<f64> = (0..=100).map(|i| flight.temperature_k(&s.thermal_weights, i as f64 / 100.0)).collect();
+        let temps: Vec<f64> = (0..=100)
+            .map(|i| flight.temperature_k(&s.thermal_weights, i as f64 / 100.0))
+            .collect();
         let t_min = temps.iter().copied().fold(f64::INFINITY, f64::min);
         let t_max = temps.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let t_mean = temps.iter().sum::<f64>() / temps.len() as f64;
@@ -416,23 +478,54 @@ pub fn flight(args: &FlightArgs) -> Result<ExitCode> {
             .iter()
             .map(|(s, lo, mean, hi)| json!({"state": s, "temperature_min_k": lo, "temperature_mean_k": mean, "temperature_max_k": hi}))
             .collect();
-        println!("{}", serde_json::to_string_pretty(&json!({"regions": regions, "events": flight.events(), "rows": out}))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"regions": regions, "events": flight.events(), "rows": out})
+            )?
+        );
     } else if args.csv {
         let fuel: Vec<String> = regions.iter().map(|r| format!("fuel_{r}_kg_m")).collect();
-        println!("t_s,speed_m_s,mach,accel_m_s2,altitude_m,{},temperature_min_k,temperature_mean_k,temperature_max_k", fuel.join(","));
+        println!(
+            "t_s,speed_m_s,mach,accel_m_s2,altitude_m,{},temperature_min_k,temperature_mean_k,temperature_max_k",
+            fuel.join(",")
+        );
         for (s, lo, mean, hi) in &rows {
             let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| f.to_string()).collect();
-            println!("{},{},{},{},{},{},{lo},{mean},{hi}", s.t_s, s.speed_m_s, s.mach, s.accel_m_s2, s.altitude_m, fuel.join(","));
+            println!(
+                "{},{},{},{},{},{},{lo},{mean},{hi}",
+                s.t_s,
+                s.speed_m_s,
+                s.mach,
+                s.accel_m_s2,
+                s.altitude_m,
+                fuel.join(",")
+            );
         }
     } else {
         println!("{} — {}", scenario.name, scenario.file.description);
         let fuel: Vec<String> = regions.iter().map(|r| format!("fuel {r}")).collect();
-        println!("{:>8} {:>10} {:>7} {:>9} {:>28} {:>24}", "t s", "v m/s", "Mach", "v̇ m/s²", fuel.join(" "), "T min/mean/max K");
+        println!(
+            "{:>8} {:>10} {:>7} {:>9} {:>28} {:>24}",
+            "t s",
+            "v m/s",
+            "Mach",
+            "v̇ m/s²",
+            fuel.join(" "),
+            "T min/mean/max K"
+        );
         for (s, lo, mean, hi) in &rows {
             let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| format!("{f:.2}")).collect();
             println!(
                 "{:>8.3} {:>10.3} {:>7.4} {:>9.3} {:>28} {:>8.1}/{:>6.1}/{:>6.1}",
-                s.t_s, s.speed_m_s, s.mach, s.accel_m_s2, fuel.join(" "), lo, mean, hi
+                s.t_s,
+                s.speed_m_s,
+                s.mach,
+                s.accel_m_s2,
+                fuel.join(" "),
+                lo,
+                mean,
+                hi
             );
         }
         println!("\nevents:");
@@ -457,6 +550,15 @@ pub struct RunArgs {
     /// Integrator (overrides the scenario's).
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorArg>,
+    /// Do not write DIR/flight.mcap.
+    #[arg(long)]
+    pub no_mcap: bool,
+    /// Do not write DIR/flight.rrd.
+    #[arg(long)]
+    pub no_rrd: bool,
+    /// Stream live to a running Rerun viewer (beside the .rrd file unless --no-rrd).
+    #[arg(long, num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
+    pub connect: Option<String>,
 }
 
 /// CLI names of the integrators.
@@ -475,9 +577,11 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
 
 /// Check that a directory can be written, before a long run starts.
 pub fn ensure_writable_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("--out {}: cannot create directory", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("--out {}: cannot create directory", dir.display()))?;
     let probe = dir.join(".hyperbeam-write-test");
-    std::fs::write(&probe, b"").with_context(|| format!("--out {}: directory is not writable", dir.display()))?;
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("--out {}: directory is not writable", dir.display()))?;
     std::fs::remove_file(&probe).ok();
     Ok(())
 }

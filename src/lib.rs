@@ -5,5 +5,6 @@
 //! integration) and `recorder` (MCAP, Rerun) crates. See ARCHITECTURE.md for the data flow.
 
 pub mod commands;
+pub mod figures;
 pub mod run;
 pub mod scenario;

@@ -23,6 +23,8 @@ enum Command {
     Flight(commands::FlightArgs),
     /// Run a scenario in the time domain and write the summary (and recordings).
     Run(commands::RunArgs),
+    /// Recompute the paper's figures (PNG, SVG) and the validation page.
+    Figures(hyperbeam::figures::FiguresArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => commands::sweep(&args),
         Command::Flight(args) => commands::flight(&args),
         Command::Run(args) => commands::run(&args),
+        Command::Figures(args) => hyperbeam::figures::figures_command(&args),
     };
     match result {
         Ok(code) => code,

@@ -4,13 +4,16 @@ use crate::commands::{IntegratorArg, RunArgs, ensure_writable_dir};
 use crate::scenario::Scenario;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
+use recorder::{McapRecorder, RecorderOptions, RerunRecorder};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use structure::observer::{Fanout, FlightEvent, FlightObserver, ObserverError, ResponseSample, RunContext};
-use structure::simulation::{IntegratorKind, RunStatus, RunSummary, Simulation};
+use structure::observer::{
+    Fanout, FlightEvent, FlightObserver, ObserverError, ResponseSample, RunContext,
+};
+use structure::simulation::{AnalysisConfig, IntegratorKind, RunStatus, RunSummary, Simulation};
 
 /// A progress bar on a terminal, advanced by response samples.
 struct Progress {
@@ -19,18 +22,25 @@ struct Progress {
 
 impl FlightObserver for Progress {
     fn start(&mut self, context: &RunContext<'_>) -> Result<(), ObserverError> {
-        self.bar.set_length((context.t_end_s * 1000.0).round() as u64);
+        self.bar
+            .set_length((context.t_end_s * 1000.0).round() as u64);
         Ok(())
     }
     fn response(&mut self, sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
-        if sample.index % 50 == 0 {
+        if sample.index.is_multiple_of(50) {
             self.bar.set_position((sample.t_s * 1000.0).round() as u64);
-            self.bar.set_message(format!("Ma {:.2}  g = {:.1}", sample.flight.mach, sample.log_growth));
+            self.bar.set_message(format!(
+                "Ma {:.2}  g = {:.1}",
+                sample.flight.mach, sample.log_growth
+            ));
         }
         Ok(())
     }
     fn event(&mut self, event: &FlightEvent) -> Result<(), ObserverError> {
-        self.bar.println(format!("  t = {:.4} s  Ma {:.3}: {}", event.t_s, event.mach, event.message));
+        self.bar.println(format!(
+            "  t = {:.4} s  Ma {:.3}: {}",
+            event.t_s, event.mach, event.message
+        ));
         Ok(())
     }
 }
@@ -39,7 +49,8 @@ impl FlightObserver for Progress {
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = path.with_extension("json.partial");
     std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot rename into place", path.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("{}: cannot rename into place", path.display()))?;
     Ok(())
 }
 
@@ -64,11 +75,39 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     }
     ensure_writable_dir(&args.out)?;
     let model = scenario.model(Some(config.modes));
+    let options = recording_options(&scenario, &config)?;
+
+    // Recordings are written under `.partial` names and renamed when finalised, so a run
+    // killed hard never leaves a complete-looking file, nor replaces an earlier good one.
+    let mcap_path = args.out.join("flight.mcap");
+    let rrd_path = args.out.join("flight.rrd");
+    let partial = |p: &Path| {
+        p.with_extension(format!(
+            "{}.partial",
+            p.extension().and_then(|e| e.to_str()).unwrap_or("")
+        ))
+    };
+    let mut mcap = if args.no_mcap {
+        None
+    } else {
+        Some(McapRecorder::create(&partial(&mcap_path), options.clone())?)
+    };
+    let mut rerun = match (args.no_rrd, &args.connect) {
+        (true, None) => None,
+        (true, Some(url)) => Some(RerunRecorder::connect(url, options.clone())?),
+        (false, None) => Some(RerunRecorder::save(&partial(&rrd_path), options.clone())?),
+        (false, Some(url)) => Some(RerunRecorder::save_and_connect(
+            &partial(&rrd_path),
+            url,
+            options.clone(),
+        )?),
+    };
 
     let cancel = Arc::new(AtomicBool::new(false));
     {
         let cancel = cancel.clone();
-        ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst)).context("cannot install the signal handler")?;
+        ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst))
+            .context("cannot install the signal handler")?;
     }
 
     let mut progress = Progress {
@@ -85,6 +124,12 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     };
     let mut fanout = Fanout::new();
     fanout.push(&mut progress);
+    if let Some(m) = mcap.as_mut() {
+        fanout.push(m);
+    }
+    if let Some(r) = rerun.as_mut() {
+        fanout.push(r);
+    }
     let simulation = Simulation {
         model: &model,
         flight: &flight,
@@ -94,12 +139,26 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     };
     let summary = simulation.run(&mut fanout, &cancel);
     drop(fanout);
+    drop(mcap);
+    drop(rerun);
     progress.bar.finish_and_clear();
+    let mut files = Vec::new();
+    for (wanted, path) in [(!args.no_mcap, &mcap_path), (!args.no_rrd, &rrd_path)] {
+        if wanted {
+            std::fs::rename(partial(path), path)
+                .with_context(|| format!("{}: cannot rename into place", path.display()))?;
+            files.push(path.display().to_string());
+        }
+    }
 
     let mut value = serde_json::to_value(&summary)?;
     value["scenario"] = serde_json::Value::String(scenario.path.display().to_string());
+    value["files"] = serde_json::json!(files);
     let summary_path = args.out.join("summary.json");
-    write_atomically(&summary_path, serde_json::to_string_pretty(&value)?.as_bytes())?;
+    write_atomically(
+        &summary_path,
+        serde_json::to_string_pretty(&value)?.as_bytes(),
+    )?;
     print_summary(&summary, &scenario.name, &summary_path);
     Ok(match summary.status {
         RunStatus::Completed => ExitCode::SUCCESS,
@@ -108,20 +167,58 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     })
 }
 
+/// `[analysis.recording]` as the recorders' options, validated; the response rate of the loop is
+/// the default sampling rate.
+fn recording_options(scenario: &Scenario, config: &AnalysisConfig) -> Result<RecorderOptions> {
+    let options = match &config.recording {
+        Some(table) => {
+            let text = toml::to_string(table)?;
+            toml::from_str::<RecorderOptions>(&text).map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: `analysis.recording`: {}",
+                    scenario.path.display(),
+                    e.message()
+                )
+            })?
+        }
+        None => RecorderOptions::default(),
+    };
+    options
+        .validate()
+        .map_err(|e| anyhow::anyhow!("{}: `analysis.recording`: {e}", scenario.path.display()))?;
+    Ok(options)
+}
+
 fn print_summary(s: &RunSummary, name: &str, path: &Path) {
     let show = |i: &Option<structure::simulation::Instant>| match i {
-        Some(i) => format!("t = {:.4} s, Mach {:.3}, v = {:.1} m/s", i.time_s, i.mach, i.speed_m_s),
+        Some(i) => format!(
+            "t = {:.4} s, Mach {:.3}, v = {:.1} m/s",
+            i.time_s, i.mach, i.speed_m_s
+        ),
         None => "none".into(),
     };
-    println!("{name}: {:?} at t = {:.4} s (Mach {:.3}), {:?} integrator, {} modes", s.status, s.t_end_s, s.mach_end, s.integrator, s.modes);
+    println!(
+        "{name}: {:?} at t = {:.4} s (Mach {:.3}), {:?} integrator, {} modes",
+        s.status, s.t_end_s, s.mach_end, s.integrator, s.modes
+    );
     if let Some(e) = &s.error {
         println!("  error: {e}");
     }
-    println!("  final log-growth g      {:.3} (amplitude × e^{:.1})", s.final_log_growth, s.final_log_growth);
-    println!("  onset (g ≥ {:.3})       {}", s.onset_log_threshold, show(&s.onset));
+    println!(
+        "  final log-growth g      {:.3} (amplitude × e^{:.1})",
+        s.final_log_growth, s.final_log_growth
+    );
+    println!(
+        "  onset (g ≥ {:.3})       {}",
+        s.onset_log_threshold,
+        show(&s.onset)
+    );
     println!("  frozen-time prediction  {}", show(&s.frozen_prediction));
     println!("  K(1,1) ≤ 0              {}", show(&s.stiffness_critical));
     println!("  divergence (M⁻¹K)       {}", show(&s.divergence));
-    println!("  steps {} (+{} redone), {} tracking instants, wall {:.3} s", s.steps, s.rejected_steps, s.tracking_instants, s.wall_s);
+    println!(
+        "  steps {} (+{} redone), {} tracking instants, wall {:.3} s",
+        s.steps, s.rejected_steps, s.tracking_instants, s.wall_s
+    );
     println!("  summary: {}", path.display());
 }

@@ -59,11 +59,19 @@ pub struct Scenario {
 impl Scenario {
     /// Read, parse and validate a scenario.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read scenario", path.display()))?;
-        let file: ScenarioFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("{}: cannot read scenario: {e}", path.display()))?;
+        let file: ScenarioFile =
+            toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let vehicle = match (&file.vehicle.file, &file.vehicle.inline) {
-            (Some(f), None) => Vehicle::from_file(&base.join(f))?,
+            (Some(f), None) => Vehicle::from_file(&base.join(f)).with_context(|| {
+                format!(
+                    "{}: `vehicle.file` = {:?}",
+                    path.display(),
+                    f.display().to_string()
+                )
+            })?,
             (None, Some(inline)) => Vehicle::from_config(inline, path)?,
             _ => bail!(
                 "{}: `vehicle`: expected exactly one of `file = \"...\"` or a `[vehicle.inline]` table",
@@ -72,8 +80,17 @@ impl Scenario {
         };
         file.analysis.validate(path)?;
         let flight = Flight::new(&file.flight, &vehicle.fuel_region_list(), &base, path)?;
-        let name = path.file_stem().map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
-        Ok(Self { path: path.to_path_buf(), name, text, file, vehicle, flight })
+        let name = path
+            .file_stem()
+            .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        Ok(Self {
+            path: path.to_path_buf(),
+            name,
+            text,
+            file,
+            vehicle,
+            flight,
+        })
     }
 
     /// Temperature profiles of the flight's thermal stations (ΔT of the mean of both sides).

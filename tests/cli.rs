@@ -6,12 +6,19 @@ use serde_json::Value;
 use std::process::Command;
 
 fn hyperbeam(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hyperbeam")).args(args).output().expect("run hyperbeam")
+    Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args(args)
+        .output()
+        .expect("run hyperbeam")
 }
 
 fn json(args: &[&str]) -> Value {
     let out = hyperbeam(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("JSON")
 }
 
@@ -20,13 +27,22 @@ fn modes_json_has_the_documented_keys() {
     let v = json(&["modes", "--json"]);
     let modes = v["modes"].as_array().expect("modes");
     assert_eq!(modes.len(), 6);
-    for key in ["mode", "diagonal_hz", "undamped_hz", "frequency_hz", "growth_rate_1_s"] {
+    for key in [
+        "mode",
+        "diagonal_hz",
+        "undamped_hz",
+        "frequency_hz",
+        "growth_rate_1_s",
+    ] {
         assert!(modes[0].get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["k_diagonal"].as_array().expect("k").len(), 6);
     assert_eq!(v["m_diagonal"].as_array().expect("m").len(), 6);
     // Lowest first.
-    let f: Vec<f64> = modes.iter().map(|m| m["frequency_hz"].as_f64().expect("f")).collect();
+    let f: Vec<f64> = modes
+        .iter()
+        .map(|m| m["frequency_hz"].as_f64().expect("f"))
+        .collect();
     assert!(f.windows(2).all(|w| w[0] <= w[1]), "{f:?}");
 }
 
@@ -35,7 +51,9 @@ fn sweep_summary_finds_the_paper_critical_mach() {
     let v = json(&["sweep", "--mach", "0:7:0.05", "--json"]);
     let rows = v["rows"].as_array().expect("rows");
     assert_eq!(rows.len(), 141);
-    let critical = v["summary"]["critical_mach_diagonal"].as_f64().expect("critical Mach");
+    let critical = v["summary"]["critical_mach_diagonal"]
+        .as_f64()
+        .expect("critical Mach");
     // Paper §2.1: about Ma 5.4 (see crates/structure/tests/validation.rs).
     assert!((5.2..=5.6).contains(&critical), "{critical}");
     // The paper's model grows at any v > 0 (DESIGN.md §9): first growth at the first Mach > 0.
@@ -73,25 +91,63 @@ fn bad_arguments_exit_2_with_a_message() {
 fn flight_table_of_the_boost() {
     let root = common::root();
     let scenario = root.join("scenarios/x51a-boost-ma6.toml");
-    let out = hyperbeam(&["flight", scenario.to_str().expect("path"), "--csv", "--every-s", "1"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = hyperbeam(&[
+        "flight",
+        scenario.to_str().expect("path"),
+        "--csv",
+        "--every-s",
+        "1",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).expect("utf8");
     let last = text.lines().last().expect("rows");
-    let cols: Vec<f64> = last.split(',').map(|c| c.parse().expect("number")).collect();
-    assert!((cols[0] - 10.2).abs() < 1e-12 && (cols[2] - 6.0).abs() < 1e-9, "{last}");
+    let cols: Vec<f64> = last
+        .split(',')
+        .map(|c| c.parse().expect("number"))
+        .collect();
+    assert!(
+        (cols[0] - 10.2).abs() < 1e-12 && (cols[2] - 6.0).abs() < 1e-9,
+        "{last}"
+    );
 }
 
 #[test]
 fn run_writes_a_summary() {
     let dir = tempfile::tempdir().expect("tempdir");
     let scenario = common::root().join("scenarios/x51a-boost-ma6.toml");
-    let out = hyperbeam(&["run", scenario.to_str().expect("path"), "--out", dir.path().to_str().expect("dir"), "--until-s", "0.6"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = hyperbeam(&[
+        "run",
+        scenario.to_str().expect("path"),
+        "--out",
+        dir.path().to_str().expect("dir"),
+        "--until-s",
+        "0.6",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = std::fs::read_to_string(dir.path().join("summary.json")).expect("summary.json");
     let v: Value = serde_json::from_str(&text).expect("JSON");
-    for key in ["t_end_s", "final_log_growth", "onset", "frozen_prediction", "divergence", "steps", "wall_s"] {
+    for key in [
+        "t_end_s",
+        "final_log_growth",
+        "onset",
+        "frozen_prediction",
+        "divergence",
+        "steps",
+        "wall_s",
+    ] {
         assert!(v.get(key).is_some(), "summary.json lacks {key}");
     }
     assert!((v["t_end_s"].as_f64().expect("t") - 0.6).abs() < 1e-12);
-    assert!(v["onset"]["time_s"].as_f64().is_some(), "the paper model grows by 10^3 before 0.6 s");
+    assert!(
+        v["onset"]["time_s"].as_f64().is_some(),
+        "the paper model grows by 10^3 before 0.6 s"
+    );
 }

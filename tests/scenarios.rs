@@ -11,9 +11,14 @@ fn every_scenario_loads() {
     for entry in std::fs::read_dir(&dir).expect("scenarios/") {
         let path = entry.expect("entry").path();
         if path.extension().is_some_and(|e| e == "toml") {
-            let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+            let scenario =
+                Scenario::load(&path).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
             assert!(scenario.flight.t_end_s() > 0.0, "{}", path.display());
-            assert!(!scenario.file.description.is_empty(), "{}: add a description", path.display());
+            assert!(
+                !scenario.file.description.is_empty(),
+                "{}: add a description",
+                path.display()
+            );
             count += 1;
         }
     }
@@ -24,9 +29,15 @@ fn every_scenario_loads() {
 /// out at 250.8/8.4 s (DESIGN.md §7).
 #[test]
 fn paper_scenarios_have_the_paper_timings() {
-    let boost = Scenario::load(&common::root().join("scenarios/x51a-boost-ma6.toml")).expect("boost");
-    assert!((boost.flight.t_end_s() - 10.2).abs() < 1e-9, "{}", boost.flight.t_end_s());
-    let mass = Scenario::load(&common::root().join("scenarios/paper-mass-loss.toml")).expect("mass loss");
+    let boost =
+        Scenario::load(&common::root().join("scenarios/x51a-boost-ma6.toml")).expect("boost");
+    assert!(
+        (boost.flight.t_end_s() - 10.2).abs() < 1e-9,
+        "{}",
+        boost.flight.t_end_s()
+    );
+    let mass =
+        Scenario::load(&common::root().join("scenarios/paper-mass-loss.toml")).expect("mass loss");
     let burnout = mass
         .flight
         .events()

@@ -25,11 +25,15 @@ modes = 6
 #[test]
 fn constant_system_keeps_energy_and_matches_modal_solution() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let scenario = Scenario::load(&scenario_file(dir.path(), "constant", CONSTANT)).expect("scenario");
+    let scenario =
+        Scenario::load(&scenario_file(dir.path(), "constant", CONSTANT)).expect("scenario");
     let (summary, samples) = run_collect(&scenario, None, |_| {});
     assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
     let model = scenario.model(None);
-    let m = model.assemble(&LoadState { fuel_kg_m: vec![250.8], ..Default::default() });
+    let m = model.assemble(&LoadState {
+        fuel_kg_m: vec![250.8],
+        ..Default::default()
+    });
     let energy = |s: &common::Sample| {
         let q = nalgebra::DVector::from_column_slice(&s.q);
         let qd = nalgebra::DVector::from_column_slice(&s.q_dot);
@@ -37,7 +41,10 @@ fn constant_system_keeps_energy_and_matches_modal_solution() {
         e * (2.0 * s.log_growth).exp()
     };
     let e0 = energy(&samples[0]);
-    let worst = samples.iter().map(|s| ((energy(s) - e0) / e0).abs()).fold(0.0, f64::max);
+    let worst = samples
+        .iter()
+        .map(|s| ((energy(s) - e0) / e0).abs())
+        .fold(0.0, f64::max);
     assert!(worst < 1e-10, "energy drift {worst:e}");
 
     // Modal solution via M = LLᵀ, L⁻¹KL⁻ᵀ = VΛVᵀ, η = VᵀLᵀq.
@@ -78,7 +85,12 @@ fn fast_matches_reference_on_the_boost() {
         c.reference_rtol = 1e-11;
         c.reference_atol = 1e-13;
     });
-    assert_eq!(reference.status, RunStatus::Completed, "{:?}", reference.error);
+    assert_eq!(
+        reference.status,
+        RunStatus::Completed,
+        "{:?}",
+        reference.error
+    );
     let mut table = String::from("fast_tolerance  steps  max|g_fast - g_ref|  onset diff s\n");
     let mut last = None;
     for tol in [1e-3, 1e-4, 1e-5, 1e-6, 1e-7] {
@@ -91,8 +103,12 @@ fn fast_matches_reference_on_the_boost() {
                 (a.log_growth - b.log_growth).abs()
             })
             .fold(0.0, f64::max);
-        let onset = (fast.onset.expect("onset").time_s - reference.onset.expect("onset").time_s).abs();
-        table.push_str(&format!("{tol:14.0e} {:6} {diff:20.3e} {onset:13.3e}\n", fast.steps));
+        let onset =
+            (fast.onset.expect("onset").time_s - reference.onset.expect("onset").time_s).abs();
+        table.push_str(&format!(
+            "{tol:14.0e} {:6} {diff:20.3e} {onset:13.3e}\n",
+            fast.steps
+        ));
         last = Some((diff, onset));
     }
     eprintln!("{table}");
@@ -114,7 +130,9 @@ onset_threshold = 1e30
 "#;
 
 fn steady(dir: &std::path::Path, accel: f64, duration: f64) -> Scenario {
-    let body = STEADY.replace("@ACCEL@", &accel.to_string()).replace("@DURATION@", &duration.to_string());
+    let body = STEADY
+        .replace("@ACCEL@", &accel.to_string())
+        .replace("@DURATION@", &duration.to_string());
     Scenario::load(&scenario_file(dir, &format!("steady-{accel}"), &body)).expect("scenario")
 }
 
@@ -131,7 +149,11 @@ fn constant_speed_growth_equals_frozen_growth_rate() {
     let (summary, samples) = run_collect(&scenario, None, |_| {});
     let model = scenario.model(None);
     let frozen = structure::analyze(
-        &model.assemble(&LoadState { speed_m_s: 340.0, fuel_kg_m: vec![250.8], ..Default::default() }),
+        &model.assemble(&LoadState {
+            speed_m_s: 340.0,
+            fuel_kg_m: vec![250.8],
+            ..Default::default()
+        }),
         0,
         0.0,
     )
@@ -140,11 +162,20 @@ fn constant_speed_growth_equals_frozen_growth_rate() {
     // Least-squares slope of g over [0.3, 0.6] s.
     let tail = &samples[300..];
     let n = tail.len() as f64;
-    let (mt, mg) = (tail.iter().map(|s| s.t_s).sum::<f64>() / n, tail.iter().map(|s| s.log_growth).sum::<f64>() / n);
-    let cov: f64 = tail.iter().map(|s| (s.t_s - mt) * (s.log_growth - mg)).sum();
+    let (mt, mg) = (
+        tail.iter().map(|s| s.t_s).sum::<f64>() / n,
+        tail.iter().map(|s| s.log_growth).sum::<f64>() / n,
+    );
+    let cov: f64 = tail
+        .iter()
+        .map(|s| (s.t_s - mt) * (s.log_growth - mg))
+        .sum();
     let var: f64 = tail.iter().map(|s| (s.t_s - mt).powi(2)).sum();
     let slope = cov / var;
-    assert!((slope - sigma).abs() < 1e-3 * sigma, "slope {slope} vs sigma {sigma}");
+    assert!(
+        (slope - sigma).abs() < 1e-3 * sigma,
+        "slope {slope} vs sigma {sigma}"
+    );
     assert!(summary.frozen_log_growth > 0.0);
 }
 
@@ -163,8 +194,13 @@ fn slowly_varying_onset_agrees_with_frozen_prediction() {
     let onset = varying.onset.expect("onset").time_s;
     let frozen = varying.frozen_prediction.expect("frozen prediction").time_s;
     let tolerance = offset / sigma + 2e-3;
-    eprintln!("onset {onset:.5} s, frozen {frozen:.5} s, offset ln|c| = {offset:.4}, sigma = {sigma:.3}, tolerance {tolerance:.5} s");
-    assert!((onset - frozen).abs() < tolerance, "onset {onset} vs frozen {frozen}");
+    eprintln!(
+        "onset {onset:.5} s, frozen {frozen:.5} s, offset ln|c| = {offset:.4}, sigma = {sigma:.3}, tolerance {tolerance:.5} s"
+    );
+    assert!(
+        (onset - frozen).abs() < tolerance,
+        "onset {onset} vs frozen {frozen}"
+    );
 }
 
 /// Order of accuracy: with fixed steps h (tolerance never triggers refinement) on the boost's
@@ -185,7 +221,13 @@ fn fast_integrator_is_fourth_order() {
         assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
         let s = samples.last().expect("sample").clone();
         let scale = s.log_growth.exp();
-        (s.q.iter().chain(&s.q_dot).map(|x| x * scale).collect::<Vec<f64>>(), s.log_growth)
+        (
+            s.q.iter()
+                .chain(&s.q_dot)
+                .map(|x| x * scale)
+                .collect::<Vec<f64>>(),
+            s.log_growth,
+        )
     };
     let (exact, _) = run(51200.0);
     let mut table = String::from("     h (s)        error     ratio\n");
@@ -193,7 +235,13 @@ fn fast_integrator_is_fourth_order() {
     for rate in [1600.0, 3200.0, 6400.0] {
         let (z, _) = run(rate);
         let norm = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let err = z.iter().zip(&exact).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt() / norm;
+        let err = z
+            .iter()
+            .zip(&exact)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            / norm;
         let ratio = errors.last().map_or(f64::NAN, |&e: &f64| e / err);
         table.push_str(&format!("{:10.2e} {err:12.3e} {ratio:9.2}\n", 1.0 / rate));
         errors.push(err);
@@ -201,6 +249,9 @@ fn fast_integrator_is_fourth_order() {
     eprintln!("{table}");
     for w in errors.windows(2) {
         let order = (w[0] / w[1]).log2();
-        assert!((3.7..=4.3).contains(&order), "observed order {order:.2}\n{table}");
+        assert!(
+            (3.7..=4.3).contains(&order),
+            "observed order {order:.2}\n{table}"
+        );
     }
 }

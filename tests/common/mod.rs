@@ -52,7 +52,11 @@ impl FlightObserver for Collect {
 }
 
 /// Run a scenario (optionally cut) with a config tweak, collecting samples.
-pub fn run_collect(scenario: &Scenario, until_s: Option<f64>, tweak: impl Fn(&mut AnalysisConfig)) -> (RunSummary, Vec<Sample>) {
+pub fn run_collect(
+    scenario: &Scenario,
+    until_s: Option<f64>,
+    tweak: impl Fn(&mut AnalysisConfig),
+) -> (RunSummary, Vec<Sample>) {
     let mut config = scenario.file.analysis.clone();
     tweak(&mut config);
     let flight = match until_s {

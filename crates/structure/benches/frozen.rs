@@ -15,12 +15,15 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("assemble n={n}"), |b| {
             b.iter(|| model.assemble_into(black_box(&load), &mut out))
         });
-        c.bench_function(&format!("frozen analysis n={n} (assembly + eigenvectors)"), |b| {
-            b.iter(|| {
-                model.assemble_into(black_box(&load), &mut out);
-                analyze(&out, 0, 0.0).expect("analysis")
-            })
-        });
+        c.bench_function(
+            &format!("frozen analysis n={n} (assembly + eigenvectors)"),
+            |b| {
+                b.iter(|| {
+                    model.assemble_into(black_box(&load), &mut out);
+                    analyze(&out, 0, 0.0).expect("analysis")
+                })
+            },
+        );
     }
     c.bench_function("build model n=6 (coefficient matrices)", |b| {
         b.iter(|| StructuralModel::new(&vehicle, ModelSwitches::default(), 6, formula_profiles()))

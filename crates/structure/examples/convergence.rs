@@ -6,20 +6,39 @@ use structure::{BasisKind, ModeKind, ModelConfig, StructuralModel, Vehicle, anal
 
 fn main() {
     let vehicle = Vehicle::x51a();
-    println!("| basis | n | f₁ diagonal Hz | f₁ undamped Hz | f₂ undamped Hz | Ma where K(1,1) = 0 | Ma where M⁻¹K first has a real eigenvalue ≤ 0 | Ma where M⁻¹K first has a complex pair |");
+    println!(
+        "| basis | n | f₁ diagonal Hz | f₁ undamped Hz | f₂ undamped Hz | Ma where K(1,1) = 0 | Ma where M⁻¹K first has a real eigenvalue ≤ 0 | Ma where M⁻¹K first has a complex pair |"
+    );
     println!("|---|---|---|---|---|---|---|---|");
     for basis in [BasisKind::Paper, BasisKind::WithRigidModes] {
-        let switches = ModelConfig { basis, ..Default::default() }.switches();
+        let switches = ModelConfig {
+            basis,
+            ..Default::default()
+        }
+        .switches();
         for n in [2, 4, 6, 10, 20] {
             let model = StructuralModel::new(&vehicle, switches, n, vec![]);
             let r = model.basis().rigid_count();
             let frozen = |mach: f64| {
-                analyze(&model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])), r, mach).expect("analysis")
+                analyze(
+                    &model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])),
+                    r,
+                    mach,
+                )
+                .expect("analysis")
             };
             let rest = frozen(0.0);
-            let elastic: Vec<f64> =
-                rest.undamped.iter().filter(|m| m.kind == ModeKind::Elastic).map(|m| m.frequency_hz).collect();
-            let k11 = |mach: f64| model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])).stiffness[(r, r)];
+            let elastic: Vec<f64> = rest
+                .undamped
+                .iter()
+                .filter(|m| m.kind == ModeKind::Elastic)
+                .map(|m| m.frequency_hz)
+                .collect();
+            let k11 = |mach: f64| {
+                model
+                    .assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![]))
+                    .stiffness[(r, r)]
+            };
             let bisect = |pred: &dyn Fn(f64) -> bool| -> Option<f64> {
                 // First Mach in [0, 10] on a 0.01 grid where pred holds, refined by bisection.
                 let k = (0..=1000).find(|&k| pred(k as f64 * 0.01))?;
@@ -34,7 +53,10 @@ fn main() {
             let critical = bisect(&|m| k11(m) <= 0.0);
             let divergence = bisect(&|m| frozen(m).is_divergent());
             let complex = bisect(&|m| {
-                frozen(m).undamped.iter().any(|u| u.kind == ModeKind::Elastic && u.eigenvalue.im.abs() > 1e-9 * u.eigenvalue.norm())
+                frozen(m).undamped.iter().any(|u| {
+                    u.kind == ModeKind::Elastic
+                        && u.eigenvalue.im.abs() > 1e-9 * u.eigenvalue.norm()
+                })
             });
             println!(
                 "| {basis:?} | {n} | {:.3} | {:.3} | {:.3} | {} | {} | {} |",

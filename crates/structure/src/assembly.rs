@@ -327,7 +327,11 @@ impl StructuralModel {
     }
 
     /// Samples any piecewise-smooth density given per segment as (value, smooth slope).
-    fn field_from(&self, rule: &Quadrature, density: &dyn Fn(usize, f64) -> (f64, f64)) -> DensityField {
+    fn field_from(
+        &self,
+        rule: &Quadrature,
+        density: &dyn Fn(usize, f64) -> (f64, f64),
+    ) -> DensityField {
         let v = &self.vehicle;
         let (nodes, weights) = gauss_legendre(6); // exact for ρ of degree ≤ 11 in a segment
         let integral = |seg: usize, a: f64, b: f64| -> f64 {
@@ -370,7 +374,12 @@ impl StructuralModel {
         field
     }
 
-    fn density_terms(&self, rule: &Quadrature, b: &SampledBasis, field: &DensityField) -> DensityTerms {
+    fn density_terms(
+        &self,
+        rule: &Quadrature,
+        b: &SampledBasis,
+        field: &DensityField,
+    ) -> DensityTerms {
         let n = self.basis.len();
         let w = &rule.weights;
         let sw = self.switches;
@@ -411,8 +420,16 @@ impl StructuralModel {
     }
 
     fn check_load(&self, load: &LoadState) {
-        assert_eq!(load.fuel_kg_m.len(), self.vehicle.fuel_regions.len(), "one fuel value per region");
-        assert_eq!(load.thermal_weights.len(), self.profiles.len(), "one weight per thermal station");
+        assert_eq!(
+            load.fuel_kg_m.len(),
+            self.vehicle.fuel_regions.len(),
+            "one fuel value per region"
+        );
+        assert_eq!(
+            load.thermal_weights.len(),
+            self.profiles.len(),
+            "one weight per thermal station"
+        );
     }
 
     /// M, C, K at `load` by the affine decomposition: a few n×n multiply-adds.
@@ -512,7 +529,8 @@ impl StructuralModel {
                         dt += w * profile.delta_t_k(x / l);
                     }
                 }
-                let e = s.material.youngs_modulus_pa * (1.0 + s.material.thermoelastic_coefficient_1_k * dt);
+                let e = s.material.youngs_modulus_pa
+                    * (1.0 + s.material.thermoelastic_coefficient_1_k * dt);
                 e * s.section_at(x).second_moment_m4
             })
             .collect();

@@ -208,7 +208,10 @@ mod tests {
             let lambda = basis.eigenvalue_lengths[j] / 8.0;
             for x in [0.0, 8.0] {
                 let v = basis.evaluate(j, x);
-                assert!(v.curvature.abs() < 1e-10 * lambda * lambda, "mode {j} x {x}");
+                assert!(
+                    v.curvature.abs() < 1e-10 * lambda * lambda,
+                    "mode {j} x {x}"
+                );
                 assert!((v.value.abs() - 1.0).abs() < 1e-10, "|φ(end)| = 1");
             }
         }

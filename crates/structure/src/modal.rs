@@ -100,7 +100,10 @@ impl FrozenModes {
 }
 
 /// Eigenvalues and unit eigenvectors of a real square matrix (faer).
-pub fn eigen_general(a: &DMatrix<f64>, t_s: f64) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
+pub fn eigen_general(
+    a: &DMatrix<f64>,
+    t_s: f64,
+) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
     let n = a.nrows();
     if a.iter().any(|x| !x.is_finite()) {
         return Err(StructureError::Numerical {
@@ -109,9 +112,11 @@ pub fn eigen_general(a: &DMatrix<f64>, t_s: f64) -> Result<(Vec<C64>, Vec<DVecto
         });
     }
     let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
-    let evd = faer::linalg::solvers::Eigen::new_from_real(m.as_ref()).map_err(|e| StructureError::Numerical {
-        t_s,
-        message: format!("eigen-solve of a {n}x{n} matrix failed: {e:?}"),
+    let evd = faer::linalg::solvers::Eigen::new_from_real(m.as_ref()).map_err(|e| {
+        StructureError::Numerical {
+            t_s,
+            message: format!("eigen-solve of a {n}x{n} matrix failed: {e:?}"),
+        }
     })?;
     let (s, u) = (evd.S(), evd.U());
     let values: Vec<C64> = (0..n).map(|k| s[k]).collect();
@@ -133,19 +138,33 @@ pub fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
 }
 
 /// Frozen-time analysis of M q̈ + C q̇ + K q = 0 with `rigid_count` rigid functions first.
-pub fn analyze(m: &SystemMatrices, rigid_count: usize, t_s: f64) -> Result<FrozenModes, StructureError> {
+pub fn analyze(
+    m: &SystemMatrices,
+    rigid_count: usize,
+    t_s: f64,
+) -> Result<FrozenModes, StructureError> {
     let n = m.mass.nrows();
     let k_diagonal: Vec<f64> = (0..n).map(|j| m.stiffness[(j, j)]).collect();
     let m_diagonal: Vec<f64> = (0..n).map(|j| m.mass[(j, j)]).collect();
     let diagonal_hz = k_diagonal
         .iter()
         .zip(&m_diagonal)
-        .map(|(&k, &mm)| if k > 0.0 { (k / mm).sqrt() / std::f64::consts::TAU } else { 0.0 })
+        .map(|(&k, &mm)| {
+            if k > 0.0 {
+                (k / mm).sqrt() / std::f64::consts::TAU
+            } else {
+                0.0
+            }
+        })
         .collect();
-    let chol = m.mass.clone().cholesky().ok_or_else(|| StructureError::Numerical {
-        t_s,
-        message: "mass matrix is not positive definite".into(),
-    })?;
+    let chol = m
+        .mass
+        .clone()
+        .cholesky()
+        .ok_or_else(|| StructureError::Numerical {
+            t_s,
+            message: "mass matrix is not positive definite".into(),
+        })?;
     let minv_k = chol.solve(&m.stiffness);
     let minv_c = chol.solve(&m.damping);
     let participation = |shape: &DVector<C64>| rigid_participation(&m.mass, shape, rigid_count);
@@ -157,13 +176,22 @@ pub fn analyze(m: &SystemMatrices, rigid_count: usize, t_s: f64) -> Result<Froze
         .map(|(eigenvalue, shape)| UndampedMode {
             eigenvalue,
             frequency_hz: eigenvalue.sqrt().re.max(0.0) / std::f64::consts::TAU
-                * if eigenvalue.re <= 0.0 && eigenvalue.im == 0.0 { 0.0 } else { 1.0 },
+                * if eigenvalue.re <= 0.0 && eigenvalue.im == 0.0 {
+                    0.0
+                } else {
+                    1.0
+                },
             shape,
             kind: ModeKind::Elastic,
         })
         .collect();
     undamped.sort_by(|a, b| a.eigenvalue.norm().total_cmp(&b.eigenvalue.norm()));
-    mark_rigid(&mut undamped, rigid_count, |u| participation(&u.shape), |u, k| u.kind = k);
+    mark_rigid(
+        &mut undamped,
+        rigid_count,
+        |u| participation(&u.shape),
+        |u, k| u.kind = k,
+    );
 
     let mut state = DMatrix::zeros(2 * n, 2 * n);
     state.view_mut((0, n), (n, n)).fill_with_identity();
@@ -175,7 +203,11 @@ pub fn analyze(m: &SystemMatrices, rigid_count: usize, t_s: f64) -> Result<Froze
     let q_part = |v: &DVector<C64>| {
         let q = v.rows(0, n).into_owned();
         let norm = q.norm();
-        if norm > 0.0 { q / Complex::new(norm, 0.0) } else { q }
+        if norm > 0.0 {
+            q / Complex::new(norm, 0.0)
+        } else {
+            q
+        }
     };
     let mut full = Vec::with_capacity(n);
     let mut real_roots: Vec<(f64, DVector<C64>)> = Vec::new();
@@ -207,7 +239,12 @@ pub fn analyze(m: &SystemMatrices, rigid_count: usize, t_s: f64) -> Result<Froze
         full.push(state_mode(Complex::new(root, 0.0), None, shape));
     }
     full.sort_by(|a, b| natural_rad_s(a).total_cmp(&natural_rad_s(b)));
-    mark_rigid(&mut full, rigid_count, |s| participation(&s.shape), |s, k| s.kind = k);
+    mark_rigid(
+        &mut full,
+        rigid_count,
+        |s| participation(&s.shape),
+        |s, k| s.kind = k,
+    );
     Ok(FrozenModes {
         k_diagonal,
         m_diagonal,
@@ -232,7 +269,11 @@ fn state_mode(eigenvalue: C64, partner_root: Option<f64>, shape: DVector<C64>) -
         partner_root,
         frequency_hz: eigenvalue.im.abs() / std::f64::consts::TAU,
         growth_rate_1_s: eigenvalue.re,
-        damping_ratio: if norm > 0.0 { -eigenvalue.re / norm } else { 0.0 },
+        damping_ratio: if norm > 0.0 {
+            -eigenvalue.re / norm
+        } else {
+            0.0
+        },
         shape,
         kind: ModeKind::Elastic,
     }
@@ -251,7 +292,12 @@ fn rigid_participation(mass: &DMatrix<f64>, shape: &DVector<C64>, rigid_count: u
     if total > 0.0 { rigid / total } else { 0.0 }
 }
 
-fn mark_rigid<T>(modes: &mut [T], rigid_count: usize, score: impl Fn(&T) -> f64, set: impl Fn(&mut T, ModeKind)) {
+fn mark_rigid<T>(
+    modes: &mut [T],
+    rigid_count: usize,
+    score: impl Fn(&T) -> f64,
+    set: impl Fn(&mut T, ModeKind),
+) {
     if rigid_count == 0 {
         return;
     }

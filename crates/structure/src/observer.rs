@@ -176,7 +176,9 @@ impl FlightObserver for Fanout<'_> {
         self.observers.iter_mut().try_for_each(|o| o.start(context))
     }
     fn response(&mut self, sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
-        self.observers.iter_mut().try_for_each(|o| o.response(sample))
+        self.observers
+            .iter_mut()
+            .try_for_each(|o| o.response(sample))
     }
     fn modes(&mut self, sample: &ModesSample<'_>) -> Result<(), ObserverError> {
         self.observers.iter_mut().try_for_each(|o| o.modes(sample))

@@ -23,7 +23,8 @@ name = "beam"
 length_m = 1.0
 section = { shape = "square_tube", side_m = 1.0, wall_m = 0.5 }
 "#;
-    Vehicle::from_toml_str(text, Path::new("reference::uniform_beam")).expect("valid reference vehicle")
+    Vehicle::from_toml_str(text, Path::new("reference::uniform_beam"))
+        .expect("valid reference vehicle")
 }
 
 /// The reconstructed Ma 2 and Ma 4 temperature rises from the DESIGN.md §6 formula itself
@@ -41,7 +42,12 @@ pub fn formula_profiles() -> Vec<TemperatureProfile> {
 }
 
 /// Load state of the default vehicle at a Mach number (340 m/s), acceleration and fuel.
-pub fn x51a_load(mach: f64, accel_m_s2: f64, fuel_kg_m: f64, thermal_weights: Vec<f64>) -> LoadState {
+pub fn x51a_load(
+    mach: f64,
+    accel_m_s2: f64,
+    fuel_kg_m: f64,
+    thermal_weights: Vec<f64>,
+) -> LoadState {
     LoadState {
         speed_m_s: mach * PAPER_SPEED_OF_SOUND_M_S,
         accel_m_s2,

@@ -25,7 +25,9 @@
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
 use crate::error::StructureError;
 use crate::modal::analyze;
-use crate::observer::{EventKind, FlightEvent, FlightObserver, ModesSample, ResponseSample, RunContext};
+use crate::observer::{
+    EventKind, FlightEvent, FlightObserver, ModesSample, ResponseSample, RunContext,
+};
 use crate::tracking::ModeTracker;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -129,10 +131,19 @@ impl AnalysisConfig {
     /// Range checks; `file` names the scenario in messages.
     pub fn validate(&self, file: &std::path::Path) -> Result<(), StructureError> {
         let bad = |key: &str, value: String, expected: &str| {
-            Err(StructureError::invalid(file, format!("analysis.{key}"), value, expected))
+            Err(StructureError::invalid(
+                file,
+                format!("analysis.{key}"),
+                value,
+                expected,
+            ))
         };
         if !(1..=MAX_MODES).contains(&self.modes) {
-            return bad("modes", self.modes.to_string(), "must be an integer in 1..=60");
+            return bad(
+                "modes",
+                self.modes.to_string(),
+                "must be an integer in 1..=60",
+            );
         }
         for (key, value) in [
             ("tracking_rate_hz", self.tracking_rate_hz),
@@ -143,10 +154,18 @@ impl AnalysisConfig {
             }
         }
         if !(self.onset_threshold.is_finite() && self.onset_threshold > 1.0) {
-            return bad("onset_threshold", self.onset_threshold.to_string(), "must be a finite number > 1");
+            return bad(
+                "onset_threshold",
+                self.onset_threshold.to_string(),
+                "must be a finite number > 1",
+            );
         }
         if !(self.initial_amplitude.is_finite() && self.initial_amplitude > 0.0) {
-            return bad("initial_amplitude", self.initial_amplitude.to_string(), "must be a finite number > 0");
+            return bad(
+                "initial_amplitude",
+                self.initial_amplitude.to_string(),
+                "must be a finite number > 0",
+            );
         }
         for (key, value) in [
             ("fast_tolerance", self.fast_tolerance),
@@ -158,7 +177,11 @@ impl AnalysisConfig {
             }
         }
         if !(self.growth_window_periods.is_finite() && self.growth_window_periods > 0.0) {
-            return bad("growth_window_periods", self.growth_window_periods.to_string(), "must be > 0");
+            return bad(
+                "growth_window_periods",
+                self.growth_window_periods.to_string(),
+                "must be > 0",
+            );
         }
         Ok(())
     }
@@ -266,7 +289,10 @@ impl Plant<'_> {
     fn flight_state(&mut self, t: f64) -> Result<FlightState, StructureError> {
         self.trajectory
             .state_at(t)
-            .map_err(|e| StructureError::State { t_s: t, message: e.to_string() })
+            .map_err(|e| StructureError::State {
+                t_s: t,
+                message: e.to_string(),
+            })
     }
 
     fn load_from(&mut self, f: &FlightState) {
@@ -282,10 +308,18 @@ impl Plant<'_> {
         self.load_from(&f);
         self.model.assemble_into(&self.load, &mut self.matrices);
         let n = self.omega0.len();
-        let chol = self.matrices.mass.clone().cholesky().ok_or_else(|| StructureError::Numerical {
-            t_s: t,
-            message: format!("mass matrix not positive definite (Mach {:.3}, fuel {:?} kg/m)", f.mach, f.fuel_kg_m),
-        })?;
+        let chol =
+            self.matrices
+                .mass
+                .clone()
+                .cholesky()
+                .ok_or_else(|| StructureError::Numerical {
+                    t_s: t,
+                    message: format!(
+                        "mass matrix not positive definite (Mach {:.3}, fuel {:?} kg/m)",
+                        f.mach, f.fuel_kg_m
+                    ),
+                })?;
         let mut a = DMatrix::zeros(2 * n, 2 * n);
         let mut minv_k = chol.solve(&self.matrices.stiffness);
         for j in 0..n {
@@ -302,7 +336,12 @@ impl Plant<'_> {
 }
 
 /// Fourth-order Magnus step over [t, t + h]; returns the local error estimate.
-fn magnus_step(plant: &mut Plant<'_>, t: f64, h: f64, z: &DVector<f64>) -> Result<(DVector<f64>, f64), StructureError> {
+fn magnus_step(
+    plant: &mut Plant<'_>,
+    t: f64,
+    h: f64,
+    z: &DVector<f64>,
+) -> Result<(DVector<f64>, f64), StructureError> {
     let c = 3f64.sqrt() / 6.0;
     let a1 = plant.state_matrix(t + (0.5 - c) * h)?;
     let a2 = plant.state_matrix(t + (0.5 + c) * h)?;
@@ -365,12 +404,19 @@ impl Simulation<'_> {
             summary.error = Some(e.to_string());
         }
         summary.wall_s = clock.elapsed().as_secs_f64();
-        let value = serde_json::to_value(&summary).unwrap_or(serde_json::Value::Null);
+        // Recordings hold no wall-clock data (determinism): the observers get the summary
+        // without `wall_s`.
+        let mut value = serde_json::to_value(&summary).unwrap_or(serde_json::Value::Null);
+        if let Some(map) = value.as_object_mut() {
+            map.remove("wall_s");
+        }
         if let Err(e) = observer.finish(&value) {
             if summary.status == RunStatus::Completed {
                 summary.status = RunStatus::Failed;
             }
-            summary.error.get_or_insert(format!("recorder failed to finish: {e}"));
+            summary
+                .error
+                .get_or_insert(format!("recorder failed to finish: {e}"));
         }
         summary
     }
@@ -386,16 +432,20 @@ impl Simulation<'_> {
         let n = model.dof();
         let rigid = model.basis().rigid_count();
         let t_end = self.flight.t_end_s();
-        let observer_error = |t_s: f64, e: crate::observer::ObserverError| StructureError::Numerical {
-            t_s,
-            message: format!("observer failed: {e}"),
-        };
+        let observer_error =
+            |t_s: f64, e: crate::observer::ObserverError| StructureError::Numerical {
+                t_s,
+                message: format!("observer failed: {e}"),
+            };
 
         // Ω₀ from the rest state at t = 0 where Kⱼⱼ ≤ 0; rigid functions take the lowest positive.
         let mut trajectory = self.flight.integrator();
         let f0 = trajectory
             .state_at(0.0)
-            .map_err(|e| StructureError::State { t_s: 0.0, message: e.to_string() })?;
+            .map_err(|e| StructureError::State {
+                t_s: 0.0,
+                message: e.to_string(),
+            })?;
         let mut load = LoadState {
             speed_m_s: f0.speed_m_s,
             accel_m_s2: f0.accel_m_s2,
@@ -408,12 +458,27 @@ impl Simulation<'_> {
         let at_rest = model.assemble(&load);
         let mut omega0 = DVector::from_fn(n, |j, _| {
             let k = at_start.stiffness[(j, j)];
-            let k = if k > 0.0 { k } else { at_rest.stiffness[(j, j)] };
-            if k > 0.0 { (k / at_start.mass[(j, j)]).sqrt() } else { 0.0 }
+            let k = if k > 0.0 {
+                k
+            } else {
+                at_rest.stiffness[(j, j)]
+            };
+            if k > 0.0 {
+                (k / at_start.mass[(j, j)]).sqrt()
+            } else {
+                0.0
+            }
         });
-        let lowest = omega0.iter().copied().filter(|&w| w > 0.0).fold(f64::INFINITY, f64::min);
+        let lowest = omega0
+            .iter()
+            .copied()
+            .filter(|&w| w > 0.0)
+            .fold(f64::INFINITY, f64::min);
         let lowest = if lowest.is_finite() { lowest } else { 1.0 };
-        omega0.iter_mut().filter(|w| **w <= 0.0).for_each(|w| *w = lowest);
+        omega0
+            .iter_mut()
+            .filter(|w| **w <= 0.0)
+            .for_each(|w| *w = lowest);
         let growth_window_s = config.growth_window_periods * std::f64::consts::TAU / lowest;
 
         let mut z = match &config.initial_state {
@@ -426,7 +491,9 @@ impl Simulation<'_> {
                 if !(1..=n).contains(mode) {
                     return Err(StructureError::State {
                         t_s: 0.0,
-                        message: format!("analysis.initial_state.mode = {mode}: must be in 1..={n}"),
+                        message: format!(
+                            "analysis.initial_state.mode = {mode}: must be in 1..={n}"
+                        ),
                     });
                 }
                 let mut z = DVector::zeros(2 * n);
@@ -437,7 +504,9 @@ impl Simulation<'_> {
                 if z_q.len() != n || q_dot.len() != n {
                     return Err(StructureError::State {
                         t_s: 0.0,
-                        message: format!("analysis.initial_state: z_q and q_dot need {n} entries each"),
+                        message: format!(
+                            "analysis.initial_state: z_q and q_dot need {n} entries each"
+                        ),
                     });
                 }
                 DVector::from_iterator(2 * n, z_q.iter().chain(q_dot).copied())
@@ -445,7 +514,10 @@ impl Simulation<'_> {
         };
         let norm0 = z.norm();
         if !(norm0.is_finite() && norm0 > 0.0) {
-            return Err(StructureError::State { t_s: 0.0, message: "analysis.initial_state is zero".into() });
+            return Err(StructureError::State {
+                t_s: 0.0,
+                message: "analysis.initial_state is zero".into(),
+            });
         }
         z /= norm0;
         let mut response = Response { z, log_growth: 0.0 };
@@ -518,7 +590,9 @@ impl Simulation<'_> {
         let mut h_reference = output_dt / 16.0;
 
         let emit = |observer: &mut dyn FlightObserver, event: FlightEvent| {
-            observer.event(&event).map_err(|e| observer_error(event.t_s, e))
+            observer
+                .event(&event)
+                .map_err(|e| observer_error(event.t_s, e))
         };
 
         let flight = self.flight;
@@ -526,11 +600,23 @@ impl Simulation<'_> {
             // Owned by this closure: dropped on every exit path before the scope joins the
             // tracking thread, which then stops at its next send.
             let tracking = tracking;
-            scope.spawn(move || produce_tracking(model, flight, rigid, tracking_count, tracking_dt, t_end, tracking_sender));
+            scope.spawn(move || {
+                produce_tracking(
+                    model,
+                    flight,
+                    rigid,
+                    tracking_count,
+                    tracking_dt,
+                    t_end,
+                    tracking_sender,
+                )
+            });
             for k in 0..=output_count {
                 let t_k = output_time(k);
                 // 1. Frozen-time tracking instants up to t_k (computed ahead on the other core).
-                while next_tracking <= tracking_count && (next_tracking as f64) * tracking_dt <= t_k + 1e-12 {
+                while next_tracking <= tracking_count
+                    && (next_tracking as f64) * tracking_dt <= t_k + 1e-12
+                {
                     let instant_m = match tracking.recv() {
                         Ok(result) => result?,
                         Err(_) => {
@@ -540,7 +626,13 @@ impl Simulation<'_> {
                             });
                         }
                     };
-                    let TrackingInstant { index, t_s: t_m, flight: f, frozen, tracked } = instant_m;
+                    let TrackingInstant {
+                        index,
+                        t_s: t_m,
+                        flight: f,
+                        frozen,
+                        tracked,
+                    } = instant_m;
                     debug_assert_eq!(index, next_tracking);
                     summary.tracking_instants += 1;
                     let sigma = frozen.max_growth_rate_1_s();
@@ -557,31 +649,60 @@ impl Simulation<'_> {
                                 speed_m_s: speed_prev + frac * (f.speed_m_s - speed_prev),
                             };
                             summary.frozen_prediction = Some(hit);
-                            emit(observer, FlightEvent {
-                                t_s: t_hit,
-                                mach: hit.mach,
-                                speed_m_s: hit.speed_m_s,
-                                kind: EventKind::FrozenPrediction,
-                                message: format!(
-                                    "frozen-time prediction: integral of max sigma reached ln({}) = {log_threshold:.3}",
-                                    config.onset_threshold
-                                ),
-                            })?;
+                            emit(
+                                observer,
+                                FlightEvent {
+                                    t_s: t_hit,
+                                    mach: hit.mach,
+                                    speed_m_s: hit.speed_m_s,
+                                    kind: EventKind::FrozenPrediction,
+                                    message: format!(
+                                        "frozen-time prediction: integral of max sigma reached ln({}) = {log_threshold:.3}",
+                                        config.onset_threshold
+                                    ),
+                                },
+                            )?;
                         }
                     }
                     previous_sigma = Some((t_m, sigma, f.mach, f.speed_m_s));
                     let k11 = frozen.k_diagonal[rigid];
                     if summary.stiffness_critical.is_none() && k11 <= 0.0 {
-                        summary.stiffness_critical = Some(Instant { time_s: t_m, mach: f.mach, speed_m_s: f.speed_m_s });
-                        emit(observer, event_at(EventKind::StiffnessCritical, &f, t_m, format!(
-                            "K(1,1) = {k11:.4e} <= 0: the paper's critical speed (Mach {:.3})", f.mach
-                        )))?;
+                        summary.stiffness_critical = Some(Instant {
+                            time_s: t_m,
+                            mach: f.mach,
+                            speed_m_s: f.speed_m_s,
+                        });
+                        emit(
+                            observer,
+                            event_at(
+                                EventKind::StiffnessCritical,
+                                &f,
+                                t_m,
+                                format!(
+                                    "K(1,1) = {k11:.4e} <= 0: the paper's critical speed (Mach {:.3})",
+                                    f.mach
+                                ),
+                            ),
+                        )?;
                     }
                     if summary.divergence.is_none() && frozen.is_divergent() {
-                        summary.divergence = Some(Instant { time_s: t_m, mach: f.mach, speed_m_s: f.speed_m_s });
-                        emit(observer, event_at(EventKind::Divergence, &f, t_m, format!(
-                            "M^-1 K has a real eigenvalue <= 0: static divergence (Mach {:.3})", f.mach
-                        )))?;
+                        summary.divergence = Some(Instant {
+                            time_s: t_m,
+                            mach: f.mach,
+                            speed_m_s: f.speed_m_s,
+                        });
+                        emit(
+                            observer,
+                            event_at(
+                                EventKind::Divergence,
+                                &f,
+                                t_m,
+                                format!(
+                                    "M^-1 K has a real eigenvalue <= 0: static divergence (Mach {:.3})",
+                                    f.mach
+                                ),
+                            ),
+                        )?;
                     }
                     observer
                         .modes(&ModesSample {
@@ -608,7 +729,15 @@ impl Simulation<'_> {
                 }
                 if f.mach.floor() > last_mach_floor {
                     last_mach_floor = f.mach.floor();
-                    emit(observer, event_at(EventKind::MachMilestone, &f, t_k, format!("Mach {last_mach_floor:.0} passed")))?;
+                    emit(
+                        observer,
+                        event_at(
+                            EventKind::MachMilestone,
+                            &f,
+                            t_k,
+                            format!("Mach {last_mach_floor:.0} passed"),
+                        ),
+                    )?;
                 }
                 growth_history.push_back((t_k, response.log_growth));
                 while growth_history.len() > 2 && t_k - growth_history[1].0 >= growth_window_s {
@@ -619,11 +748,16 @@ impl Simulation<'_> {
                     _ => 0.0,
                 };
                 if t_k - growth_history[0].0 >= 0.999 * growth_window_s {
-                    summary.max_finite_time_growth_rate_1_s = summary.max_finite_time_growth_rate_1_s.max(growth_rate);
+                    summary.max_finite_time_growth_rate_1_s =
+                        summary.max_finite_time_growth_rate_1_s.max(growth_rate);
                 }
                 let (q, q_dot): (Vec<f64>, Vec<f64>) = (
-                    (0..n).map(|j| response.z[j] / plant.omega0[j] * config.initial_amplitude).collect(),
-                    (0..n).map(|j| response.z[n + j] * config.initial_amplitude).collect(),
+                    (0..n)
+                        .map(|j| response.z[j] / plant.omega0[j] * config.initial_amplitude)
+                        .collect(),
+                    (0..n)
+                        .map(|j| response.z[n + j] * config.initial_amplitude)
+                        .collect(),
                 );
                 let temperature: Vec<f64> = temperature_x
                     .iter()
@@ -654,26 +788,58 @@ impl Simulation<'_> {
                 // 3. Integrate to the next output time, split at flight breakpoints.
                 let t_next = output_time(k + 1);
                 let mut pieces = vec![t_k];
-                pieces.extend(breakpoints.iter().copied().filter(|&b| b > t_k && b < t_next));
+                pieces.extend(
+                    breakpoints
+                        .iter()
+                        .copied()
+                        .filter(|&b| b > t_k && b < t_next),
+                );
                 pieces.push(t_next);
                 for piece in pieces.windows(2) {
                     let (a, b) = (piece[0], piece[1]);
                     let g_before = response.log_growth;
                     match config.integrator {
-                        IntegratorKind::Fast => {
-                            fast_interval(&mut plant, a, b, &mut response, &mut substeps, config.fast_tolerance, summary)?
-                        }
-                        IntegratorKind::Reference => reference_interval(&mut plant, a, b, &mut response, &mut h_reference, config, summary)?,
+                        IntegratorKind::Fast => fast_interval(
+                            &mut plant,
+                            a,
+                            b,
+                            &mut response,
+                            &mut substeps,
+                            config.fast_tolerance,
+                            summary,
+                        )?,
+                        IntegratorKind::Reference => reference_interval(
+                            &mut plant,
+                            a,
+                            b,
+                            &mut response,
+                            &mut h_reference,
+                            config,
+                            summary,
+                        )?,
                     }
                     if summary.onset.is_none() && response.log_growth >= log_threshold {
                         // g is smooth on the scale of a step: interpolate linearly in the piece.
                         let frac = (log_threshold - g_before) / (response.log_growth - g_before);
                         let t_hit = a + frac.clamp(0.0, 1.0) * (b - a);
                         let at = plant.flight_state(t_hit)?;
-                        summary.onset = Some(Instant { time_s: t_hit, mach: at.mach, speed_m_s: at.speed_m_s });
-                        emit(observer, event_at(EventKind::Onset, &at, t_hit, format!(
-                            "instability onset: amplitude grew by {} (g = {log_threshold:.3})", config.onset_threshold
-                        )))?;
+                        summary.onset = Some(Instant {
+                            time_s: t_hit,
+                            mach: at.mach,
+                            speed_m_s: at.speed_m_s,
+                        });
+                        emit(
+                            observer,
+                            event_at(
+                                EventKind::Onset,
+                                &at,
+                                t_hit,
+                                format!(
+                                    "instability onset: amplitude grew by {} (g = {log_threshold:.3})",
+                                    config.onset_threshold
+                                ),
+                            ),
+                        )?;
                     }
                 }
                 plant.trajectory.forget_before(t_k);
@@ -712,7 +878,10 @@ fn produce_tracking(
         let result = (|| {
             let f = trajectory
                 .state_at(t_s)
-                .map_err(|e| StructureError::State { t_s, message: e.to_string() })?;
+                .map_err(|e| StructureError::State {
+                    t_s,
+                    message: e.to_string(),
+                })?;
             trajectory.forget_before(t_s);
             model.check_thermal(t_s, &f.thermal_weights)?;
             let load = LoadState {
@@ -724,7 +893,13 @@ fn produce_tracking(
             model.assemble_into(&load, &mut matrices);
             let frozen = analyze(&matrices, rigid, t_s).map_err(|e| with_state(e, &f))?;
             let tracked = tracker.track(&frozen, rigid);
-            Ok(TrackingInstant { index, t_s, flight: f, frozen, tracked })
+            Ok(TrackingInstant {
+                index,
+                t_s,
+                flight: f,
+                frozen,
+                tracked,
+            })
         })();
         let failed = result.is_err();
         if sender.send(result).is_err() || failed {
@@ -748,7 +923,13 @@ fn with_state(e: StructureError, f: &FlightState) -> StructureError {
 }
 
 fn event_at(kind: EventKind, f: &FlightState, t_s: f64, message: String) -> FlightEvent {
-    FlightEvent { t_s, mach: f.mach, speed_m_s: f.speed_m_s, kind, message }
+    FlightEvent {
+        t_s,
+        mach: f.mach,
+        speed_m_s: f.speed_m_s,
+        kind,
+        message,
+    }
 }
 
 fn renormalise(response: &mut Response, t: f64) -> Result<(), StructureError> {
@@ -787,7 +968,10 @@ fn fast_interval(
             worst = worst.max(error);
             let norm = next.norm();
             if !(norm.is_finite() && norm > 0.0) {
-                return Err(StructureError::Numerical { t_s: t, message: format!("state norm became {norm}") });
+                return Err(StructureError::Numerical {
+                    t_s: t,
+                    message: format!("state norm became {norm}"),
+                });
             }
             z = next / norm;
             log_growth += norm.ln();
@@ -800,7 +984,9 @@ fn fast_interval(
         if worst > tolerance {
             return Err(StructureError::Numerical {
                 t_s: a,
-                message: format!("fast integrator step underflow: error {worst:e} > {tolerance:e} with h = {h:e} s"),
+                message: format!(
+                    "fast integrator step underflow: error {worst:e} > {tolerance:e} with h = {h:e} s"
+                ),
             });
         }
         summary.steps += k;
@@ -825,7 +1011,10 @@ fn reference_interval(
 ) -> Result<(), StructureError> {
     let plant = std::cell::RefCell::new(plant);
     let failure = std::cell::RefCell::new(None);
-    let system = ReferenceSystem { plant: &plant, failure: &failure };
+    let system = ReferenceSystem {
+        plant: &plant,
+        failure: &failure,
+    };
     let mut solver = ode_solvers::Dop853::from_param(
         system,
         a,
@@ -852,13 +1041,22 @@ fn reference_interval(
     if let Some(e) = failure.into_inner() {
         return Err(e);
     }
-    let stats = stats.map_err(|e| StructureError::Numerical { t_s: reached, message: format!("reference integrator failed: {e:?}") })?;
+    let stats = stats.map_err(|e| StructureError::Numerical {
+        t_s: reached,
+        message: format!("reference integrator failed: {e:?}"),
+    })?;
     summary.steps += stats.accepted_steps as u64;
     summary.rejected_steps += stats.rejected_steps as u64;
     *h_start = (b - a) / steps_taken as f64;
-    let z = last.ok_or_else(|| StructureError::Numerical { t_s: a, message: "reference integrator produced no state".into() })?;
+    let z = last.ok_or_else(|| StructureError::Numerical {
+        t_s: a,
+        message: "reference integrator produced no state".into(),
+    })?;
     if (reached - b).abs() > 1e-9 * b.abs().max(1.0) {
-        return Err(StructureError::Numerical { t_s: reached, message: format!("reference integrator stopped at {reached} s before {b} s") });
+        return Err(StructureError::Numerical {
+            t_s: reached,
+            message: format!("reference integrator stopped at {reached} s before {b} s"),
+        });
     }
     response.z = z;
     renormalise(response, b)

@@ -22,7 +22,9 @@ pub struct ModeTracker {
 
 /// Index order that numbers modes: elastic first (as given, already by frequency), then rigid.
 fn initial_order(kinds: &[ModeKind]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..kinds.len()).filter(|&i| kinds[i] == ModeKind::Elastic).collect();
+    let mut order: Vec<usize> = (0..kinds.len())
+        .filter(|&i| kinds[i] == ModeKind::Elastic)
+        .collect();
     order.extend((0..kinds.len()).filter(|&i| kinds[i] == ModeKind::Rigid));
     order
 }
@@ -34,7 +36,10 @@ fn assign(previous: &[DVector<C64>], new: &[DVector<C64>]) -> Vec<(usize, f64)> 
         .iter()
         .map(|p| new.iter().map(|s| mac(p, s)).collect())
         .collect();
-    let cost: Vec<Vec<f64>> = score.iter().map(|row| row.iter().map(|s| 1.0 - s).collect()).collect();
+    let cost: Vec<Vec<f64>> = score
+        .iter()
+        .map(|row| row.iter().map(|s| 1.0 - s).collect())
+        .collect();
     let columns = hungarian(&cost);
     (0..n).map(|i| (columns[i], score[i][columns[i]])).collect()
 }
@@ -48,21 +53,46 @@ impl ModeTracker {
     /// Number, match and report the modes of `frozen`.
     pub fn track(&mut self, frozen: &FrozenModes, rigid_count: usize) -> Vec<TrackedMode> {
         let full_shapes: Vec<DVector<C64>> = frozen.full.iter().map(|m| m.shape.clone()).collect();
-        let undamped_shapes: Vec<DVector<C64>> = frozen.undamped.iter().map(|m| m.shape.clone()).collect();
+        let undamped_shapes: Vec<DVector<C64>> =
+            frozen.undamped.iter().map(|m| m.shape.clone()).collect();
         let (full_match, undamped_match) = match (&self.full, &self.undamped) {
-            (Some(full), Some(undamped)) => (assign(full, &full_shapes), assign(undamped, &undamped_shapes)),
+            (Some(full), Some(undamped)) => (
+                assign(full, &full_shapes),
+                assign(undamped, &undamped_shapes),
+            ),
             _ => {
                 let kinds: Vec<ModeKind> = frozen.full.iter().map(|m| m.kind).collect();
                 self.kinds = initial_order(&kinds).iter().map(|&i| kinds[i]).collect();
-                let full = initial_order(&kinds).into_iter().map(|i| (i, 1.0)).collect();
-                let undamped_kinds: Vec<ModeKind> = frozen.undamped.iter().map(|m| m.kind).collect();
-                let undamped = initial_order(&undamped_kinds).into_iter().map(|i| (i, 1.0)).collect();
+                let full = initial_order(&kinds)
+                    .into_iter()
+                    .map(|i| (i, 1.0))
+                    .collect();
+                let undamped_kinds: Vec<ModeKind> =
+                    frozen.undamped.iter().map(|m| m.kind).collect();
+                let undamped = initial_order(&undamped_kinds)
+                    .into_iter()
+                    .map(|i| (i, 1.0))
+                    .collect();
                 (full, undamped)
             }
         };
-        self.full = Some(full_match.iter().map(|&(i, _)| full_shapes[i].clone()).collect());
-        self.undamped = Some(undamped_match.iter().map(|&(i, _)| undamped_shapes[i].clone()).collect());
-        let elastic_count = self.kinds.iter().filter(|&&k| k == ModeKind::Elastic).count();
+        self.full = Some(
+            full_match
+                .iter()
+                .map(|&(i, _)| full_shapes[i].clone())
+                .collect(),
+        );
+        self.undamped = Some(
+            undamped_match
+                .iter()
+                .map(|&(i, _)| undamped_shapes[i].clone())
+                .collect(),
+        );
+        let elastic_count = self
+            .kinds
+            .iter()
+            .filter(|&&k| k == ModeKind::Elastic)
+            .count();
         full_match
             .iter()
             .zip(&undamped_match)

@@ -268,7 +268,11 @@ fn check_wall(file: &Path, key: &str, wall: f64, smallest_side: f64) -> Result<(
 }
 
 fn check_material(file: &Path, key: &str, m: &MaterialConfig) -> Result<(), StructureError> {
-    check_positive(file, &format!("{key}.youngs_modulus_pa"), m.youngs_modulus_pa)?;
+    check_positive(
+        file,
+        &format!("{key}.youngs_modulus_pa"),
+        m.youngs_modulus_pa,
+    )?;
     check_positive(file, &format!("{key}.density_kg_m3"), m.density_kg_m3)?;
     let alpha = m.thermoelastic_coefficient_1_k;
     if !alpha.is_finite() || alpha.abs() >= 1e-2 {
@@ -350,7 +354,12 @@ impl Vehicle {
                 } => {
                     check_positive(file, &format!("{skey}.width_m"), width_m)?;
                     check_positive(file, &format!("{skey}.height_m"), height_m)?;
-                    check_wall(file, &format!("{skey}.wall_m"), wall_m, width_m.min(height_m))?;
+                    check_wall(
+                        file,
+                        &format!("{skey}.wall_m"),
+                        wall_m,
+                        width_m.min(height_m),
+                    )?;
                     let (area_m2, second_moment_m4) = rectangular_tube(width_m, height_m, wall_m);
                     Some(Geometry::Constant {
                         area_m2,
@@ -395,7 +404,8 @@ impl Vehicle {
             let geometry = match &geometries[k] {
                 Some(g) => g.clone(),
                 None => {
-                    let neighbour = |j: Option<usize>| j.and_then(|j| geometries.get(j).cloned().flatten());
+                    let neighbour =
+                        |j: Option<usize>| j.and_then(|j| geometries.get(j).cloned().flatten());
                     let (Some(before), Some(after)) =
                         (neighbour(k.checked_sub(1)), neighbour(Some(k + 1)))
                     else {
@@ -550,9 +560,17 @@ mod tests {
         let good = include_str!("../../../assets/vehicles/x51a.toml");
         let cases = [
             ("length_m = 2.0", "length_m = -2.0", "segment[0].length_m"),
-            ("youngs_modulus_pa = 100e9", "youngs_modulus_pa = 0.0", "material.youngs_modulus_pa"),
+            (
+                "youngs_modulus_pa = 100e9",
+                "youngs_modulus_pa = 0.0",
+                "material.youngs_modulus_pa",
+            ),
             ("wall_m = 0.05", "wall_m = 0.5", "segment[2].section.wall_m"),
-            ("initial_kg_m = 250.8", "initial_kg_m = -1.0", "fuel[0].initial_kg_m"),
+            (
+                "initial_kg_m = 250.8",
+                "initial_kg_m = -1.0",
+                "fuel[0].initial_kg_m",
+            ),
         ];
         for (from, to, key) in cases {
             assert!(good.contains(from), "fixture lost {from}");

@@ -23,10 +23,18 @@ fn basis_is_orthogonal_to_40_modes() {
     let model = StructuralModel::new(&beam, ModelSwitches::default(), 40, vec![]);
     let m = model.assemble(&LoadState::default()).mass;
     for i in 0..40 {
-        assert!((m[(i, i)] - 2.0).abs() < 1e-10 * 2.0, "M[{i},{i}] = {}", m[(i, i)]);
+        assert!(
+            (m[(i, i)] - 2.0).abs() < 1e-10 * 2.0,
+            "M[{i},{i}] = {}",
+            m[(i, i)]
+        );
         for j in 0..40 {
             if i != j {
-                assert!(m[(i, j)].abs() < 1e-10 * 2.0, "M[{i},{j}] = {:e}", m[(i, j)]);
+                assert!(
+                    m[(i, j)].abs() < 1e-10 * 2.0,
+                    "M[{i},{j}] = {:e}",
+                    m[(i, j)]
+                );
             }
         }
     }
@@ -40,7 +48,11 @@ fn uniform_beam_frequencies_are_lambda_l_squared() {
     for (j, mode) in modes.undamped.iter().enumerate() {
         let expected = model.basis().eigenvalue_lengths()[j].powi(2);
         let omega = mode.eigenvalue.re.sqrt();
-        assert!((omega - expected).abs() < 1e-9 * expected, "mode {}: {omega} vs {expected}", j + 1);
+        assert!(
+            (omega - expected).abs() < 1e-9 * expected,
+            "mode {}: {omega} vs {expected}",
+            j + 1
+        );
     }
 }
 
@@ -55,7 +67,9 @@ fn uniform_beam_diverges_at_gamma_two_pi() {
             speed_m_s: gamma,
             ..Default::default()
         };
-        analyze(&model.assemble(&load), 0, 0.0).expect("analysis").is_divergent()
+        analyze(&model.assemble(&load), 0, 0.0)
+            .expect("analysis")
+            .is_divergent()
     };
     let (mut lo, mut hi) = (5.0, 7.0);
     assert!(!divergent(lo) && divergent(hi));
@@ -78,7 +92,11 @@ fn damping_symmetric_part_is_the_boundary_term() {
         let c = model.assemble(&load).damping;
         let lhs = &c + c.transpose();
         let rhs = 2.0 * load.speed_m_s * model.boundary_matrix(&load);
-        assert!(rel_diff(&lhs, &rhs) < 1e-9, "fuel {fuel}: {}", rel_diff(&lhs, &rhs));
+        assert!(
+            rel_diff(&lhs, &rhs) < 1e-9,
+            "fuel {fuel}: {}",
+            rel_diff(&lhs, &rhs)
+        );
     }
     // Without the point terms the identity would fail by O(1): the fuel edge alone carries
     // Δρ = 250.8 kg/m against ρ(0) = 359 kg/m.
@@ -90,11 +108,17 @@ fn damping_symmetric_part_is_the_boundary_term() {
 fn affine_assembly_equals_direct_assembly() {
     let mut seed = 12345u64;
     let mut uniform = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     for basis in [BasisKind::Paper, BasisKind::WithRigidModes] {
-        let switches = ModelConfig { basis, ..Default::default() }.switches();
+        let switches = ModelConfig {
+            basis,
+            ..Default::default()
+        }
+        .switches();
         let model = StructuralModel::new(&Vehicle::x51a(), switches, 8, formula_profiles());
         for _ in 0..5 {
             let load = LoadState {
@@ -104,8 +128,16 @@ fn affine_assembly_equals_direct_assembly() {
                 thermal_weights: vec![uniform(), uniform()],
             };
             let (a, d) = (model.assemble(&load), model.assemble_direct(&load));
-            for (x, y, name) in [(&a.mass, &d.mass, "M"), (&a.damping, &d.damping, "C"), (&a.stiffness, &d.stiffness, "K")] {
-                assert!(rel_diff(x, y) < 1e-10, "{basis:?} {name}: {:e}", rel_diff(x, y));
+            for (x, y, name) in [
+                (&a.mass, &d.mass, "M"),
+                (&a.damping, &d.damping, "C"),
+                (&a.stiffness, &d.stiffness, "K"),
+            ] {
+                assert!(
+                    rel_diff(x, y) < 1e-10,
+                    "{basis:?} {name}: {:e}",
+                    rel_diff(x, y)
+                );
             }
         }
     }
@@ -117,10 +149,22 @@ fn quadrature_is_converged() {
     let vehicle = Vehicle::x51a();
     let load = x51a_load(4.0, 200.0, 120.0, vec![0.0, 1.0]);
     for n in [6, 40] {
-        let coarse = StructuralModel::new(&vehicle, ModelSwitches::default(), n, formula_profiles()).assemble(&load);
-        let fine = StructuralModel::with_refinement(&vehicle, ModelSwitches::default(), n, formula_profiles(), 2)
-            .assemble(&load);
-        for (x, y) in [(&coarse.mass, &fine.mass), (&coarse.damping, &fine.damping), (&coarse.stiffness, &fine.stiffness)] {
+        let coarse =
+            StructuralModel::new(&vehicle, ModelSwitches::default(), n, formula_profiles())
+                .assemble(&load);
+        let fine = StructuralModel::with_refinement(
+            &vehicle,
+            ModelSwitches::default(),
+            n,
+            formula_profiles(),
+            2,
+        )
+        .assemble(&load);
+        for (x, y) in [
+            (&coarse.mass, &fine.mass),
+            (&coarse.damping, &fine.damping),
+            (&coarse.stiffness, &fine.stiffness),
+        ] {
             assert!(rel_diff(x, y) < 1e-12, "n = {n}: {:e}", rel_diff(x, y));
         }
     }
@@ -131,11 +175,19 @@ fn quadrature_is_converged() {
 #[test]
 fn paper_critical_mach_of_k11() {
     let model = paper_model(6, vec![]);
-    let k11 = |mach: f64| model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])).stiffness[(0, 0)];
+    let k11 = |mach: f64| {
+        model
+            .assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![]))
+            .stiffness[(0, 0)]
+    };
     assert!(k11(5.2) > 0.0, "K11(5.2) = {}", k11(5.2));
     assert!(k11(5.6) < 0.0, "K11(5.6) = {}", k11(5.6));
     // K(1,1) and K(2,2) fall with speed (Fig. 2).
-    let k22 = |mach: f64| model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])).stiffness[(1, 1)];
+    let k22 = |mach: f64| {
+        model
+            .assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![]))
+            .stiffness[(1, 1)]
+    };
     assert!(k11(1.0) < k11(0.0) && k11(3.0) < k11(1.0));
     assert!(k22(1.0) < k22(0.0) && k22(3.0) < k22(1.0));
 }
@@ -145,7 +197,11 @@ fn paper_critical_mach_of_k11() {
 #[test]
 fn paper_mass_loss_raises_f1_by_about_65_hz() {
     let model = paper_model(6, vec![]);
-    let f1 = |fuel: f64| analyze(&model.assemble(&x51a_load(0.0, 45.0, fuel, vec![])), 0, 0.0).expect("analysis").diagonal_hz[0];
+    let f1 = |fuel: f64| {
+        analyze(&model.assemble(&x51a_load(0.0, 45.0, fuel, vec![])), 0, 0.0)
+            .expect("analysis")
+            .diagonal_hz[0]
+    };
     let rise = f1(0.0) - f1(PAPER_FUEL_KG_M);
     assert!((60.0..=70.0).contains(&rise), "rise = {rise} Hz");
 }
@@ -158,10 +214,18 @@ fn paper_heating_lowers_stiffness_and_f1() {
         let cold = model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![0.0, 0.0]));
         let hot = model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, weights));
         for j in 0..2 {
-            assert!(hot.stiffness[(j, j)] < cold.stiffness[(j, j)], "Ma {mach} K({j},{j})");
+            assert!(
+                hot.stiffness[(j, j)] < cold.stiffness[(j, j)],
+                "Ma {mach} K({j},{j})"
+            );
         }
         let f = |m: &SystemMatrices| analyze(m, 0, 0.0).expect("analysis").diagonal_hz[0];
-        assert!(f(&hot) < f(&cold), "Ma {mach}: f1 hot {} cold {}", f(&hot), f(&cold));
+        assert!(
+            f(&hot) < f(&cold),
+            "Ma {mach}: f1 hot {} cold {}",
+            f(&hot),
+            f(&cold)
+        );
     }
 }
 
@@ -169,8 +233,17 @@ fn paper_heating_lowers_stiffness_and_f1() {
 #[test]
 fn mass_matrix_is_spd_for_random_vehicles() {
     use proptest::prelude::*;
-    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig { cases: 64, ..ProptestConfig::default() });
-    let segment = (0.2f64..3.0, 0u8..4, 0.05f64..1.2, 0.05f64..1.2, 0.05f64..0.5);
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        cases: 64,
+        ..ProptestConfig::default()
+    });
+    let segment = (
+        0.2f64..3.0,
+        0u8..4,
+        0.05f64..1.2,
+        0.05f64..1.2,
+        0.05f64..0.5,
+    );
     runner
         .run(&(prop::collection::vec(segment, 1..5), 0.0f64..500.0), |(segments, fuel)| {
             let mut text = String::from("name = \"random\"\n[material]\nyoungs_modulus_pa = 70e9\ndensity_kg_m3 = 2700.0\n");
@@ -224,7 +297,10 @@ fn tracking_keeps_identity_through_a_crossing() {
             "step {step}: mode 1 at {} rad/s, expected {omega1}",
             tracked[0].frequency_hz * std::f64::consts::TAU
         );
-        assert!((tracked[1].frequency_hz * std::f64::consts::TAU - 2.0).abs() < 1e-3, "step {step}: mode 2");
+        assert!(
+            (tracked[1].frequency_hz * std::f64::consts::TAU - 2.0).abs() < 1e-3,
+            "step {step}: mode 2"
+        );
         assert!(tracked[0].match_quality > 0.99 && tracked[1].match_quality > 0.99);
         assert!((tracked[0].undamped_hz * std::f64::consts::TAU - omega1).abs() < 1e-9);
     }
@@ -239,14 +315,30 @@ fn tracking_survives_complex_pair_turning_real() {
     let mut saw_real_pair = false;
     for step in 0..=160 {
         let mach = step as f64 * 0.05;
-        let frozen = analyze(&model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])), 0, mach).expect("analysis");
+        let frozen = analyze(
+            &model.assemble(&x51a_load(mach, 0.0, PAPER_FUEL_KG_M, vec![])),
+            0,
+            mach,
+        )
+        .expect("analysis");
         let tracked = tracker.track(&frozen, 0);
         saw_real_pair |= tracked[0].frequency_hz == 0.0;
         // Mode 2 stays the ~400 Hz bending mode, never the diverged mode 1.
-        assert!(tracked[1].frequency_hz > 250.0, "Ma {mach}: mode 2 at {} Hz", tracked[1].frequency_hz);
-        assert!(tracked.iter().all(|t| t.match_quality > 0.5), "Ma {mach}: {:?}", tracked.iter().map(|t| t.match_quality).collect::<Vec<_>>());
+        assert!(
+            tracked[1].frequency_hz > 250.0,
+            "Ma {mach}: mode 2 at {} Hz",
+            tracked[1].frequency_hz
+        );
+        assert!(
+            tracked.iter().all(|t| t.match_quality > 0.5),
+            "Ma {mach}: {:?}",
+            tracked.iter().map(|t| t.match_quality).collect::<Vec<_>>()
+        );
     }
-    assert!(saw_real_pair, "the sweep should pass the divergence of mode 1");
+    assert!(
+        saw_real_pair,
+        "the sweep should pass the divergence of mode 1"
+    );
 }
 
 /// Rayleigh–Ritz: undamped f₁, f₂ converge from above as modes are added, for both bases; by
@@ -254,17 +346,37 @@ fn tracking_survives_complex_pair_turning_real() {
 #[test]
 fn frequencies_converge_from_above_with_the_number_of_modes() {
     for basis in [BasisKind::Paper, BasisKind::WithRigidModes] {
-        let switches = ModelConfig { basis, ..Default::default() }.switches();
+        let switches = ModelConfig {
+            basis,
+            ..Default::default()
+        }
+        .switches();
         let mut previous: Option<(f64, f64)> = None;
         for n in [2, 4, 6, 10, 20] {
             let model = StructuralModel::new(&Vehicle::x51a(), switches, n, vec![]);
             let r = model.basis().rigid_count();
-            let frozen = analyze(&model.assemble(&x51a_load(0.0, 0.0, PAPER_FUEL_KG_M, vec![])), r, 0.0).expect("analysis");
-            let f: Vec<f64> = frozen.undamped.iter().filter(|m| m.kind == ModeKind::Elastic).map(|m| m.frequency_hz).collect();
+            let frozen = analyze(
+                &model.assemble(&x51a_load(0.0, 0.0, PAPER_FUEL_KG_M, vec![])),
+                r,
+                0.0,
+            )
+            .expect("analysis");
+            let f: Vec<f64> = frozen
+                .undamped
+                .iter()
+                .filter(|m| m.kind == ModeKind::Elastic)
+                .map(|m| m.frequency_hz)
+                .collect();
             if let Some((f1, f2)) = previous {
-                assert!(f[0] <= f1 * (1.0 + 1e-12) && f[1] <= f2 * (1.0 + 1e-12), "{basis:?} n = {n}");
+                assert!(
+                    f[0] <= f1 * (1.0 + 1e-12) && f[1] <= f2 * (1.0 + 1e-12),
+                    "{basis:?} n = {n}"
+                );
                 if n == 20 {
-                    assert!((f1 - f[0]) / f[0] < 1e-3 && (f2 - f[1]) / f[1] < 1e-3, "{basis:?}");
+                    assert!(
+                        (f1 - f[0]) / f[0] < 1e-3 && (f2 - f[1]) / f[1] < 1e-3,
+                        "{basis:?}"
+                    );
                 }
             }
             previous = Some((f[0], f[1]));

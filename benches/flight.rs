@@ -1,0 +1,64 @@
+//! The full 0 → Ma 6 boost (6 modes, tracking at 1 kHz) with the fast integrator, without and
+//! with both recorders at their default rates (issue 4 target: < 0.5 s; issue 5: recording
+//! overhead < 100 %). The reference integrator's time is printed once for the ratio.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use hyperbeam::scenario::Scenario;
+use recorder::{McapRecorder, RecorderOptions, RerunRecorder};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use structure::observer::{Fanout, FlightObserver};
+use structure::simulation::{IntegratorKind, Simulation};
+
+fn run(scenario: &Scenario, integrator: IntegratorKind, observer: &mut dyn FlightObserver) -> f64 {
+    let mut config = scenario.file.analysis.clone();
+    config.integrator = integrator;
+    let model = scenario.model(None);
+    let summary = Simulation {
+        model: &model,
+        flight: &scenario.flight,
+        config: &config,
+        scenario_name: &scenario.name,
+        scenario_toml: &scenario.text,
+    }
+    .run(observer, &AtomicBool::new(false));
+    summary.final_log_growth
+}
+
+struct Nothing;
+impl FlightObserver for Nothing {}
+
+fn bench(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/x51a-boost-ma6.toml");
+    let scenario = Scenario::load(&path).expect("boost scenario");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut group = c.benchmark_group("boost 0 to Ma 6");
+    group.sample_size(10);
+    group.bench_function("fast, no recorders", |b| {
+        b.iter(|| run(&scenario, IntegratorKind::Fast, &mut Nothing))
+    });
+    group.bench_function("fast, MCAP + Rerun at default rates", |b| {
+        b.iter(|| {
+            let options = RecorderOptions::default();
+            let mut mcap =
+                McapRecorder::create(&dir.path().join("b.mcap"), options.clone()).expect("mcap");
+            let mut rrd = RerunRecorder::save(&dir.path().join("b.rrd"), options).expect("rrd");
+            let mut fanout = Fanout::new();
+            fanout.push(&mut mcap);
+            fanout.push(&mut rrd);
+            run(&scenario, IntegratorKind::Fast, &mut fanout)
+        })
+    });
+    group.finish();
+    if std::env::var_os("HYPERBEAM_BENCH_REFERENCE").is_some() {
+        let clock = std::time::Instant::now();
+        run(&scenario, IntegratorKind::Reference, &mut Nothing);
+        eprintln!(
+            "reference integrator, full boost: {:.1} s",
+            clock.elapsed().as_secs_f64()
+        );
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,208 @@
+//! `hyperbeam run` recordings as a user gets them: the numbers in the files are the numbers the
+//! simulation computed; files are deterministic, finalised on interrupt, never half-named.
+
+mod common;
+
+use common::{Collect, root};
+use hyperbeam::scenario::Scenario;
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+use structure::observer::{FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext};
+use structure::simulation::Simulation;
+
+fn run_boost(out: &Path, extra: &[&str]) -> std::process::Output {
+    let scenario = root().join("scenarios/x51a-boost-ma6.toml");
+    let mut args = vec![
+        "run",
+        scenario.to_str().expect("path"),
+        "--out",
+        out.to_str().expect("dir"),
+    ];
+    args.extend_from_slice(extra);
+    Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args(&args)
+        .output()
+        .expect("run hyperbeam")
+}
+
+/// JSON messages of one topic, by their sample index.
+fn messages(path: &Path, topic: &str) -> BTreeMap<u64, Value> {
+    let bytes = std::fs::read(path).expect("read mcap");
+    let mut out = BTreeMap::new();
+    for message in mcap::MessageStream::new(&bytes).expect("mcap stream") {
+        let message = message.expect("message");
+        if message.channel.topic == topic {
+            let value: Value = serde_json::from_slice(&message.data).expect("JSON message");
+            let index = value["index"].as_u64().expect("index");
+            assert_eq!(
+                message.log_time,
+                (index as f64 * 1e6).round() as u64,
+                "log time = simulation time (1 kHz)"
+            );
+            out.insert(index, value);
+        }
+    }
+    out
+}
+
+/// Collects f₁ of the full model and the response, like the recorders see them.
+#[derive(Default)]
+struct Both {
+    response: Collect,
+    f1_hz: BTreeMap<u64, f64>,
+}
+
+impl FlightObserver for Both {
+    fn start(&mut self, c: &RunContext<'_>) -> Result<(), ObserverError> {
+        self.response.start(c)
+    }
+    fn response(&mut self, s: &ResponseSample<'_>) -> Result<(), ObserverError> {
+        self.response.response(s)
+    }
+    fn modes(&mut self, s: &ModesSample<'_>) -> Result<(), ObserverError> {
+        self.f1_hz.insert(s.index, s.modes[0].frequency_hz);
+        Ok(())
+    }
+}
+
+/// g(t), Mach and f₁ in flight.mcap equal the library's own run of the same scenario, and the
+/// last g equals summary.json. Exact equality: the binary and this test run the same code on
+/// the same inputs (deterministic), and JSON keeps f64 exactly (shortest round-trip form).
+#[test]
+fn recorded_numbers_are_the_simulated_numbers() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = run_boost(dir.path(), &["--until-s", "1", "--no-rrd"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mcap_path = dir.path().join("flight.mcap");
+    let response = messages(&mcap_path, "/response");
+    let state = messages(&mcap_path, "/flight/state");
+    let modes = messages(&mcap_path, "/modes");
+    assert_eq!(response.len(), 1001);
+
+    let scenario = Scenario::load(&root().join("scenarios/x51a-boost-ma6.toml")).expect("scenario");
+    let flight = scenario.flight.clone().with_end_s(1.0);
+    let model = scenario.model(None);
+    let mut both = Both::default();
+    let summary = Simulation {
+        model: &model,
+        flight: &flight,
+        config: &scenario.file.analysis,
+        scenario_name: &scenario.name,
+        scenario_toml: &scenario.text,
+    }
+    .run(&mut both, &AtomicBool::new(false));
+    for index in [0u64, 137, 500, 1000] {
+        let sample = &both.response.samples[index as usize];
+        assert_eq!(
+            response[&index]["log_growth"].as_f64(),
+            Some(sample.log_growth),
+            "g at {index}"
+        );
+        assert_eq!(
+            state[&index]["mach"].as_f64(),
+            Some(sample.mach),
+            "Mach at {index}"
+        );
+        let f1 = modes[&index]["modes"][0]["frequency_hz"].as_f64();
+        assert_eq!(f1, Some(both.f1_hz[&index]), "f1 at {index}");
+    }
+    let written: Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("summary.json")).expect("summary"),
+    )
+    .expect("JSON");
+    assert_eq!(
+        written["final_log_growth"].as_f64(),
+        Some(summary.final_log_growth)
+    );
+    assert_eq!(
+        response[&1000]["log_growth"].as_f64(),
+        Some(summary.final_log_growth)
+    );
+}
+
+/// Same scenario, same binary: byte-identical MCAP, identical summary.json but for wall_s.
+#[test]
+fn runs_are_deterministic() {
+    let (a, b) = (
+        tempfile::tempdir().expect("tempdir"),
+        tempfile::tempdir().expect("tempdir"),
+    );
+    for dir in [&a, &b] {
+        let out = run_boost(dir.path(), &["--until-s", "0.5"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let read = |d: &tempfile::TempDir, f: &str| std::fs::read(d.path().join(f)).expect("file");
+    assert!(
+        read(&a, "flight.mcap") == read(&b, "flight.mcap"),
+        "MCAP files differ"
+    );
+    let summary = |d: &tempfile::TempDir| {
+        let mut v: Value = serde_json::from_slice(&read(d, "summary.json")).expect("JSON");
+        v["wall_s"] = Value::Null;
+        v["files"] = Value::Null;
+        v
+    };
+    assert_eq!(summary(&a), summary(&b));
+    // Finalised names only; no partial files left.
+    for dir in [&a, &b] {
+        let names: Vec<String> = std::fs::read_dir(dir.path())
+            .expect("dir")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(names.iter().all(|n| !n.ends_with(".partial")), "{names:?}");
+        assert!(names.contains(&"flight.rrd".to_string()), "{names:?}");
+    }
+}
+
+/// SIGINT during a run: stops at the next step, finalises the MCAP (summary section readable),
+/// writes summary.json with status "interrupted" and the time reached, exits 130.
+#[cfg(unix)]
+#[test]
+fn interrupt_finalises_the_recordings() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenario = root().join("scenarios/x51a-boost-ma6.toml");
+    // The reference integrator runs the boost for minutes: plenty of time to interrupt it.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args([
+            "run",
+            scenario.to_str().expect("path"),
+            "--out",
+            dir.path().to_str().expect("dir"),
+            "--integrator",
+            "reference",
+        ])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn");
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(status.success());
+    let exit = child.wait().expect("wait");
+    assert_eq!(exit.code(), Some(130));
+    let summary: Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).expect("summary"))
+            .expect("JSON");
+    assert_eq!(summary["status"], "interrupted");
+    let t = summary["t_end_s"].as_f64().expect("t_end_s");
+    assert!(t > 0.0 && t < 10.2, "{t}");
+    let bytes = std::fs::read(dir.path().join("flight.mcap")).expect("mcap");
+    let info = mcap::Summary::read(&bytes)
+        .expect("readable")
+        .expect("summary section written");
+    assert!(info.stats.expect("statistics").message_count > 0);
+    assert!(dir.path().join("flight.rrd").exists());
+}
