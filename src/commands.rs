@@ -517,7 +517,7 @@ pub fn flight(args: &FlightArgs) -> Result<ExitCode> {
         for (s, lo, mean, hi) in &rows {
             let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| format!("{f:.2}")).collect();
             println!(
-                "{:>8.3} {:>10.3} {:>7.4} {:>9.3} {:>28} {:>8.1}/{:>6.1}/{:>6.1}",
+                "{:>8.3} {:>10.3} {:>7.4} {:>9.3} {:>28} {:>8.2}/{:>7.2}/{:>7.2}",
                 s.t_s,
                 s.speed_m_s,
                 s.mach,

@@ -355,7 +355,7 @@ struct BoostRecorder {
 impl FlightObserver for BoostRecorder {
     fn response(&mut self, s: &ResponseSample<'_>) -> Result<(), ObserverError> {
         self.growth.push((s.t_s, s.flight.mach, s.log_growth));
-        if s.index % 200 == 0 {
+        if s.index.is_multiple_of(200) {
             self.bar.set_message(format!(
                 "boost in the time domain: t = {:.1}/{:.1} s, Ma {:.2}",
                 s.t_s, self.t_end_s, s.flight.mach
@@ -1005,7 +1005,7 @@ fn padded(lo: f64, hi: f64) -> Range<f64> {
 fn thin<T: Clone>(v: &[T], step: usize) -> Vec<T> {
     let mut out: Vec<T> = v.iter().step_by(step.max(1)).cloned().collect();
     if let Some(last) = v.last()
-        && (v.len() - 1) % step.max(1) != 0
+        && !(v.len() - 1).is_multiple_of(step.max(1))
     {
         out.push(last.clone());
     }
@@ -1285,7 +1285,7 @@ pub fn figures(r: &Results) -> Vec<Figure> {
             title: format!("Fig. {} — wall temperature at Ma {:.0}: a RECONSTRUCTION, not the paper's data", 5 + k, table.mach),
             panels: vec![panel],
             notes: vec![
-                format!("The paper's Fig. {} is not available; only its maximum is ({t_max:.0} K). Table {}:", 5 + k, table.source),
+                format!("The paper's Fig. {} is not available; only its maximum ({t_max:.0} K) is known. Table {}:", 5 + k, table.source),
                 "windward T = T_max·((s + s₀)/s₀)^(−1/8), s = l − x, s₀ = 0.1 m (laminar flat plate, radiation-equilibrium wall);".into(),
                 "leeward rise = 0.75 × windward rise. Prescribed input, not derived from the Mach number.".into(),
             ],
