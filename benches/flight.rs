@@ -1,6 +1,7 @@
 //! The full 0 → Ma 6 boost (6 modes, tracking at 1 kHz) with the fast integrator, without and
 //! with both recorders at their default rates (issue 4 target: < 0.5 s; issue 5: recording
 //! overhead < 100 %). The reference integrator's time is printed once for the ratio.
+#![allow(missing_docs)] // criterion_group! generates an undocumented pub fn
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hyperbeam::scenario::Scenario;

@@ -1,5 +1,6 @@
 //! Assembly at a new flight state and a full frozen-time analysis (issue 2 targets: n = 6
 //! analysis under 20 µs on the 2-core reference machine).
+#![allow(missing_docs)] // criterion_group! generates an undocumented pub fn
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
