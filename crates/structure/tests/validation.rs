@@ -383,3 +383,83 @@ fn frequencies_converge_from_above_with_the_number_of_modes() {
         }
     }
 }
+
+/// Issue 3: the thermal part of K built from the 101-row tables equals the one built from the
+/// DESIGN.md §6 formula within the tables' interpolation error. Derivation of the bound: linear
+/// interpolation on a row interval of width h misses ΔT by at most e = h²/8·max|ΔT″| there
+/// (plus the 5e-7 K print rounding), and ΔT = 0.875·(T_w − T_ref) with
+/// T_w″ = T_max·(9/64)·s₀^(1/8)·(s + s₀)^(−17/8) (s = l − x), largest at the interval's nose end.
+/// So |K_tab − K_formula|ⱼⱼ ≤ Bⱼⱼ = ∫E₀|α_E|·e(x)·I·φⱼ″² dx, which we integrate and test.
+#[test]
+fn thermal_stiffness_from_tables_matches_the_formula_within_the_interpolation_bound() {
+    use structure::quadrature::Quadrature;
+    use trajectory::thermal::{
+        RECONSTRUCTED_TABLES, RECONSTRUCTION_LENGTH_M, RECONSTRUCTION_S0_M, ThermalStation,
+    };
+    let vehicle = Vehicle::x51a();
+    let l = vehicle.length_m();
+    assert_eq!(l, RECONSTRUCTION_LENGTH_M);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let tables: Vec<TemperatureProfile> = RECONSTRUCTED_TABLES
+        .iter()
+        .map(|&(mach, _, file)| {
+            let path = root.join(file);
+            let text = std::fs::read_to_string(&path).expect("table");
+            let station = ThermalStation::from_csv_text(mach, &path, &text).expect("valid table");
+            TemperatureProfile::Table {
+                x_over_l: station.x_over_l.clone(),
+                delta_t_k: station
+                    .x_over_l
+                    .iter()
+                    .map(|&x| station.delta_t_k(x))
+                    .collect(),
+            }
+        })
+        .collect();
+    let n = 6;
+    let from_tables = StructuralModel::new(&vehicle, ModelSwitches::default(), n, tables);
+    let from_formula =
+        StructuralModel::new(&vehicle, ModelSwitches::default(), n, formula_profiles());
+    let knots: Vec<f64> = (0..=100).map(|k| l * k as f64 / 100.0).collect();
+    let rule = Quadrature::composite(&knots, l / 400.0, 8);
+    let s0 = RECONSTRUCTION_S0_M;
+    for (station, &(_, t_max, _)) in RECONSTRUCTED_TABLES.iter().enumerate() {
+        let mut weights = vec![0.0; 2];
+        weights[station] = 1.0;
+        let cold = x51a_load(0.0, 0.0, PAPER_FUEL_KG_M, vec![0.0, 0.0]);
+        let hot = x51a_load(0.0, 0.0, PAPER_FUEL_KG_M, weights);
+        let thermal =
+            |m: &StructuralModel| &m.assemble(&hot).stiffness - &m.assemble(&cold).stiffness;
+        let (k_tab, k_formula) = (thermal(&from_tables), thermal(&from_formula));
+        let h = l / 100.0;
+        let error_k = |x: f64| {
+            let nose_end = ((x / h).floor() + 1.0) * h;
+            let s = (l - nose_end).max(0.0);
+            let second = 0.875 * t_max * 9.0 / 64.0 * s0.powf(0.125) * (s + s0).powf(-17.0 / 8.0);
+            h * h / 8.0 * second + 5e-7
+        };
+        for j in 0..n {
+            let bound = rule.integrate(|x| {
+                let seg = &vehicle.segments[vehicle.segment_index_at(x)];
+                let m = seg.material;
+                let curvature = from_formula.basis().evaluate(j, x).curvature;
+                m.youngs_modulus_pa
+                    * m.thermoelastic_coefficient_1_k.abs()
+                    * error_k(x)
+                    * seg.section_at(x).second_moment_m4
+                    * curvature
+                    * curvature
+            });
+            let diff = (k_tab[(j, j)] - k_formula[(j, j)]).abs();
+            eprintln!(
+                "station {station} K({j},{j}): thermal part {:.4e}, table - formula {diff:.3e} ({:.2e} relative), bound {bound:.3e}",
+                k_formula[(j, j)],
+                diff / k_formula[(j, j)].abs()
+            );
+            assert!(
+                diff <= bound * (1.0 + 1e-9),
+                "station {station} K({j},{j}): {diff:e} > bound {bound:e}"
+            );
+        }
+    }
+}
