@@ -151,3 +151,83 @@ fn run_writes_a_summary() {
         "the paper model grows by 10^3 before 0.6 s"
     );
 }
+
+/// Bad scenario input (issue 7): exit code 2, one message naming the file, the line:column
+/// where the parser knows it, the key and what was expected; nothing written to --out.
+#[test]
+fn bad_scenarios_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let good = "[vehicle]\nfile = \"@ROOT@/assets/vehicles/x51a.toml\"\n[flight]\naccel_m_s2 = 200.0\nend = { mach = 6.0 }\n[analysis]\nmodes = 6\n";
+    let cases = [
+        (
+            "syntax",
+            good.replace("accel_m_s2 = 200.0", "accel_m_s2 = = 200.0"),
+            vec!["line 4"],
+        ),
+        (
+            "unknown-key",
+            good.replace("modes = 6", "modez = 6"),
+            vec!["modez", "line 7", "expected one of"],
+        ),
+        (
+            "wrong-type",
+            good.replace("accel_m_s2 = 200.0", "accel_m_s2 = \"fast\""),
+            vec!["line 4", "expected f64"],
+        ),
+        (
+            "zero-modes",
+            good.replace("modes = 6", "modes = 0"),
+            vec!["analysis.modes", "1..=60"],
+        ),
+        (
+            "too-many-modes",
+            good.replace("modes = 6", "modes = 61"),
+            vec!["analysis.modes", "1..=60"],
+        ),
+        (
+            "threshold",
+            good.replace("modes = 6", "onset_threshold = 1.0"),
+            vec!["analysis.onset_threshold", "> 1"],
+        ),
+        (
+            "missing-vehicle",
+            good.replace("x51a.toml", "nope.toml"),
+            vec!["vehicle.file", "nope.toml", "cannot read"],
+        ),
+        (
+            "negative-rate",
+            format!("{good}[[flight.burn]]\nregion = \"ab\"\nrate_kg_m_s = -1.0\n"),
+            vec!["rate_kg_m_s", "-1"],
+        ),
+    ];
+    for (name, body, needles) in cases {
+        let path = common::scenario_file(dir.path(), name, &body);
+        let out_dir = dir.path().join(format!("out-{name}"));
+        let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+            .args([
+                "run",
+                path.to_str().expect("path"),
+                "--out",
+                out_dir.to_str().expect("dir"),
+            ])
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(
+            err.contains(&format!("{name}.toml")),
+            "{name}: message must name the file: {err}"
+        );
+        for needle in needles {
+            assert!(
+                err.contains(needle),
+                "{name}: message lacks `{needle}`: {err}"
+            );
+        }
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert!(
+            !out_dir.exists() || std::fs::read_dir(&out_dir).expect("dir").next().is_none(),
+            "{name}: left files in --out"
+        );
+    }
+}
