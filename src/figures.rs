@@ -212,9 +212,7 @@ pub fn along_flight(
         let f = integrator.state_at(t)?;
         let load = LoadState {
             speed_m_s: hold_speed_m_s.unwrap_or(f.speed_m_s),
-            accel_m_s2: f.accel_m_s2,
-            fuel_kg_m: f.fuel_kg_m.clone(),
-            thermal_weights: f.thermal_weights.clone(),
+            ..LoadState::from_flight(&f)
         };
         let mach = if f.speed_m_s > 0.0 {
             f.mach * load.speed_m_s / f.speed_m_s
@@ -239,16 +237,7 @@ pub fn along_flight(
 /// The load of a scenario's flight at t = 0 (its constant state for the constant-speed cases).
 pub fn initial_load(scenario: &Scenario) -> Result<(LoadState, f64, f64)> {
     let f = scenario.flight.integrator().state_at(0.0)?;
-    Ok((
-        LoadState {
-            speed_m_s: f.speed_m_s,
-            accel_m_s2: f.accel_m_s2,
-            fuel_kg_m: f.fuel_kg_m,
-            thermal_weights: f.thermal_weights,
-        },
-        f.mach,
-        f.speed_of_sound_m_s,
-    ))
+    Ok((LoadState::from_flight(&f), f.mach, f.speed_of_sound_m_s))
 }
 
 /// The speed at which K(1,1) (basis function `j`, 0-based elastic) is zero at acceleration 0.

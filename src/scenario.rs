@@ -114,9 +114,6 @@ pub fn station_profiles(flight: &Flight) -> Vec<TemperatureProfile> {
     flight
         .stations()
         .iter()
-        .map(|s| TemperatureProfile::Table {
-            x_over_l: s.x_over_l.clone(),
-            delta_t_k: s.x_over_l.iter().map(|&x| s.delta_t_k(x)).collect(),
-        })
+        .map(TemperatureProfile::from_station)
         .collect()
 }

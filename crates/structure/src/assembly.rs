@@ -69,6 +69,18 @@ impl TemperatureProfile {
         }
     }
 
+    /// ΔT of a thermal station (mean of both sides − T_ref) as a table on its own rows.
+    pub fn from_station(station: &trajectory::ThermalStation) -> Self {
+        Self::Table {
+            x_over_l: station.x_over_l.clone(),
+            delta_t_k: station
+                .x_over_l
+                .iter()
+                .map(|&x| station.delta_t_k(x))
+                .collect(),
+        }
+    }
+
     fn knots(&self) -> &[f64] {
         match self {
             Self::Table { x_over_l, .. } => x_over_l,
@@ -88,6 +100,18 @@ pub struct LoadState {
     pub fuel_kg_m: Vec<f64>,
     /// Weight of each thermal station profile.
     pub thermal_weights: Vec<f64>,
+}
+
+impl LoadState {
+    /// What the flight state at t means to the structure: v, v̇, fuel, thermal weights.
+    pub fn from_flight(f: &trajectory::FlightState) -> Self {
+        Self {
+            speed_m_s: f.speed_m_s,
+            accel_m_s2: f.accel_m_s2,
+            fuel_kg_m: f.fuel_kg_m.clone(),
+            thermal_weights: f.thermal_weights.clone(),
+        }
+    }
 }
 
 /// M, C, K at one instant.

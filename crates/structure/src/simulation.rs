@@ -446,12 +446,7 @@ impl Simulation<'_> {
                 t_s: 0.0,
                 message: e.to_string(),
             })?;
-        let mut load = LoadState {
-            speed_m_s: f0.speed_m_s,
-            accel_m_s2: f0.accel_m_s2,
-            fuel_kg_m: f0.fuel_kg_m.clone(),
-            thermal_weights: f0.thermal_weights.clone(),
-        };
+        let mut load = LoadState::from_flight(&f0);
         let at_start = model.assemble(&load);
         load.speed_m_s = 0.0;
         load.accel_m_s2 = 0.0;
@@ -884,13 +879,7 @@ fn produce_tracking(
                 })?;
             trajectory.forget_before(t_s);
             model.check_thermal(t_s, &f.thermal_weights)?;
-            let load = LoadState {
-                speed_m_s: f.speed_m_s,
-                accel_m_s2: f.accel_m_s2,
-                fuel_kg_m: f.fuel_kg_m.clone(),
-                thermal_weights: f.thermal_weights.clone(),
-            };
-            model.assemble_into(&load, &mut matrices);
+            model.assemble_into(&LoadState::from_flight(&f), &mut matrices);
             let frozen = analyze(&matrices, rigid, t_s).map_err(|e| with_state(e, &f))?;
             let tracked = tracker.track(&frozen, rigid);
             Ok(TrackingInstant {

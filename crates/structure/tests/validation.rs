@@ -406,14 +406,7 @@ fn thermal_stiffness_from_tables_matches_the_formula_within_the_interpolation_bo
             let path = root.join(file);
             let text = std::fs::read_to_string(&path).expect("table");
             let station = ThermalStation::from_csv_text(mach, &path, &text).expect("valid table");
-            TemperatureProfile::Table {
-                x_over_l: station.x_over_l.clone(),
-                delta_t_k: station
-                    .x_over_l
-                    .iter()
-                    .map(|&x| station.delta_t_k(x))
-                    .collect(),
-            }
+            TemperatureProfile::from_station(&station)
         })
         .collect();
     let n = 6;
