@@ -7,4 +7,6 @@
 pub mod commands;
 pub mod figures;
 pub mod run;
-pub mod scenario;
+
+/// Scenario files (the `scenario` crate).
+pub use scenario;

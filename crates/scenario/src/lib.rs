@@ -61,6 +61,12 @@ impl Scenario {
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| anyhow::anyhow!("{}: cannot read scenario: {e}", path.display()))?;
+        Self::from_text(text, path)
+    }
+
+    /// Parse and validate scenario `text` as if read from `path` (relative paths inside it are
+    /// resolved against `path`'s directory).
+    pub fn from_text(text: String, path: &Path) -> Result<Self> {
         let file: ScenarioFile =
             toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
