@@ -21,6 +21,7 @@ fn run(scenario: &Scenario, integrator: IntegratorKind, observer: &mut dyn Fligh
         config: &config,
         scenario_name: &scenario.name,
         scenario_toml: &scenario.text,
+        fault: None,
     }
     .run(observer, &AtomicBool::new(false));
     summary.final_log_growth

@@ -383,6 +383,7 @@ pub fn run_boost(scenario: &Scenario, bar: &ProgressBar) -> Result<BoostRun> {
         config: &config,
         scenario_name: &scenario.name,
         scenario_toml: &scenario.text,
+        fault: None,
     }
     .run(&mut recorder, &AtomicBool::new(false));
     if summary.status != RunStatus::Completed {

@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use structure::observer::{
     Fanout, FlightEvent, FlightObserver, ObserverError, ResponseSample, RunContext,
 };
+use structure::InjectedFault;
 use structure::simulation::{AnalysisConfig, IntegratorKind, RunStatus, RunSummary, Simulation};
 
 /// A progress bar on a terminal, advanced by response samples.
@@ -57,6 +58,19 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
 /// Run the scenario; exit 0 when complete, 130 when interrupted, 1 on numerical failure.
 pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let scenario = Scenario::load(&args.scenario)?;
+    let fault = match std::env::var(InjectedFault::VARIABLE) {
+        Ok(text) => {
+            let fault = text
+                .parse::<InjectedFault>()
+                .map_err(|e| anyhow::anyhow!("{}: {e}", InjectedFault::VARIABLE))?;
+            eprintln!(
+                "warning: {}={fault}: this run fails on purpose (testing hook)",
+                InjectedFault::VARIABLE
+            );
+            Some(fault)
+        }
+        Err(_) => None,
+    };
     let mut config = scenario.file.analysis.clone();
     if let Some(integrator) = args.integrator {
         config.integrator = match integrator {
@@ -136,6 +150,7 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
         config: &config,
         scenario_name: &scenario.name,
         scenario_toml: &scenario.text,
+        fault,
     };
     let summary = simulation.run(&mut fanout, &cancel);
     drop(fanout);
@@ -154,6 +169,9 @@ pub fn run(args: &RunArgs) -> Result<ExitCode> {
     let mut value = serde_json::to_value(&summary)?;
     value["scenario"] = serde_json::Value::String(scenario.path.display().to_string());
     value["files"] = serde_json::json!(files);
+    if let Some(fault) = fault {
+        value["injected_fault"] = serde_json::Value::String(fault.to_string());
+    }
     let summary_path = args.out.join("summary.json");
     write_atomically(
         &summary_path,

@@ -201,33 +201,99 @@ fn bad_scenarios_exit_2_and_write_nothing() {
         ),
     ];
     for (name, body, needles) in cases {
-        let path = common::scenario_file(dir.path(), name, &body);
-        let out_dir = dir.path().join(format!("out-{name}"));
-        let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-            .args([
-                "run",
-                path.to_str().expect("path"),
-                "--out",
-                out_dir.to_str().expect("dir"),
-            ])
-            .output()
-            .expect("run");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
-        assert!(
-            err.contains(&format!("{name}.toml")),
-            "{name}: message must name the file: {err}"
-        );
-        for needle in needles {
-            assert!(
-                err.contains(needle),
-                "{name}: message lacks `{needle}`: {err}"
-            );
-        }
-        assert!(!err.contains("panicked"), "{name}: {err}");
-        assert!(
-            !out_dir.exists() || std::fs::read_dir(&out_dir).expect("dir").next().is_none(),
-            "{name}: left files in --out"
+        check_rejected(
+            dir.path(),
+            name,
+            &common::scenario_file(dir.path(), name, &body),
+            &needles,
         );
     }
+}
+
+/// Bad vehicle files (issue 7): the same contract, with the vehicle file named in the message.
+#[test]
+fn bad_vehicles_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let good =
+        std::fs::read_to_string(common::root().join("assets/vehicles/x51a.toml")).expect("vehicle");
+    let circular = "outer_diameter_m = 0.8, wall_m = 0.08";
+    let cases = [
+        (
+            "vehicle-syntax",
+            good.replace("length_m = 2.5", "length_m 2.5"),
+            vec!["line 22", "expected"],
+        ),
+        (
+            "vehicle-unknown-key",
+            good.replace("density_kg_m3", "densty_kg_m3"),
+            vec!["densty_kg_m3", "line 7"],
+        ),
+        (
+            "vehicle-wrong-type",
+            good.replace("length_m = 1.5", "length_m = \"long\""),
+            vec!["line 17", "expected"],
+        ),
+        (
+            "vehicle-negative-length",
+            good.replace("length_m = 1.5", "length_m = -1.5"),
+            vec!["segment[1].length_m", "-1.5", "> 0"],
+        ),
+        (
+            "vehicle-e0-zero",
+            good.replace("youngs_modulus_pa = 100e9", "youngs_modulus_pa = 0.0"),
+            vec!["material.youngs_modulus_pa", "> 0"],
+        ),
+        (
+            "vehicle-e0-negative",
+            good.replace("youngs_modulus_pa = 100e9", "youngs_modulus_pa = -1e9"),
+            vec!["material.youngs_modulus_pa", "> 0"],
+        ),
+        (
+            "vehicle-wall-too-thick",
+            good.replace(circular, "outer_diameter_m = 0.8, wall_m = 0.5"),
+            vec!["segment[0].section.wall_m", "0.5"],
+        ),
+    ];
+    for (name, vehicle, needles) in cases {
+        let vehicle_path = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&vehicle_path, vehicle).expect("write vehicle");
+        let body = format!(
+            "[vehicle]\nfile = \"{}\"\n[flight]\naccel_m_s2 = 200.0\nend = {{ mach = 6.0 }}\n",
+            vehicle_path.display()
+        );
+        let scenario = common::scenario_file(dir.path(), &format!("scenario-{name}"), &body);
+        check_rejected(dir.path(), name, &scenario, &needles);
+    }
+}
+
+/// `hyperbeam run <scenario>` exits 2 with one message naming `{name}.toml` and every needle,
+/// without a panic and without writing into its --out.
+fn check_rejected(dir: &std::path::Path, name: &str, path: &std::path::Path, needles: &[&str]) {
+    let out_dir = dir.join(format!("out-{name}"));
+    let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args([
+            "run",
+            path.to_str().expect("path"),
+            "--out",
+            out_dir.to_str().expect("dir"),
+        ])
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+    assert!(
+        err.contains(&format!("{name}.toml")),
+        "{name}: message must name the file: {err}"
+    );
+    for needle in needles {
+        assert!(
+            err.contains(*needle),
+            "{name}: message lacks `{needle}`: {err}"
+        );
+    }
+    assert!(!err.contains("panicked"), "{name}: {err}");
+    assert!(
+        !out_dir.exists() || std::fs::read_dir(&out_dir).expect("dir").next().is_none(),
+        "{name}: left files in --out"
+    );
 }

@@ -96,6 +96,7 @@ fn recorded_numbers_are_the_simulated_numbers() {
         config: &scenario.file.analysis,
         scenario_name: &scenario.name,
         scenario_toml: &scenario.text,
+        fault: None,
     }
     .run(&mut both, &AtomicBool::new(false));
     for index in [0u64, 137, 500, 1000] {
@@ -165,44 +166,47 @@ fn runs_are_deterministic() {
     }
 }
 
-/// SIGINT during a run: stops at the next step, finalises the MCAP (summary section readable),
-/// writes summary.json with status "interrupted" and the time reached, exits 130.
+/// SIGINT or SIGTERM during a run: stops at the next step, finalises the MCAP (summary section
+/// readable), writes summary.json with status "interrupted" and the time reached, exits 130.
 #[cfg(unix)]
 #[test]
 fn interrupt_finalises_the_recordings() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    let scenario = root().join("scenarios/x51a-boost-ma6.toml");
-    // The reference integrator runs the boost for minutes: plenty of time to interrupt it.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-        .args([
-            "run",
-            scenario.to_str().expect("path"),
-            "--out",
-            dir.path().to_str().expect("dir"),
-            "--integrator",
-            "reference",
-        ])
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .expect("spawn");
-    std::thread::sleep(std::time::Duration::from_secs(3));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill");
-    assert!(status.success());
-    let exit = child.wait().expect("wait");
-    assert_eq!(exit.code(), Some(130));
-    let summary: Value =
-        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).expect("summary"))
-            .expect("JSON");
-    assert_eq!(summary["status"], "interrupted");
-    let t = summary["t_end_s"].as_f64().expect("t_end_s");
-    assert!(t > 0.0 && t < 10.2, "{t}");
-    let bytes = std::fs::read(dir.path().join("flight.mcap")).expect("mcap");
-    let info = mcap::Summary::read(&bytes)
-        .expect("readable")
-        .expect("summary section written");
-    assert!(info.stats.expect("statistics").message_count > 0);
-    assert!(dir.path().join("flight.rrd").exists());
+    for signal in ["-INT", "-TERM"] {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let scenario = root().join("scenarios/x51a-boost-ma6.toml");
+        // The reference integrator runs the boost for minutes: plenty of time to interrupt it.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+            .args([
+                "run",
+                scenario.to_str().expect("path"),
+                "--out",
+                dir.path().to_str().expect("dir"),
+                "--integrator",
+                "reference",
+            ])
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .expect("spawn");
+        std::thread::sleep(std::time::Duration::from_secs(3));
+        let status = Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .expect("kill");
+        assert!(status.success());
+        let exit = child.wait().expect("wait");
+        assert_eq!(exit.code(), Some(130), "{signal}");
+        let summary: Value = serde_json::from_slice(
+            &std::fs::read(dir.path().join("summary.json")).expect("summary"),
+        )
+        .expect("JSON");
+        assert_eq!(summary["status"], "interrupted", "{signal}");
+        let t = summary["t_end_s"].as_f64().expect("t_end_s");
+        assert!(t > 0.0 && t < 10.2, "{signal}: {t}");
+        let bytes = std::fs::read(dir.path().join("flight.mcap")).expect("mcap");
+        let info = mcap::Summary::read(&bytes)
+            .expect("readable")
+            .expect("summary section written");
+        assert!(info.stats.expect("statistics").message_count > 0);
+        assert!(dir.path().join("flight.rrd").exists());
+    }
 }

@@ -71,6 +71,7 @@ pub fn run_collect(
         config: &config,
         scenario_name: &scenario.name,
         scenario_toml: &scenario.text,
+        fault: None,
     }
     .run(&mut collect, &AtomicBool::new(false));
     (summary, collect.samples)

@@ -22,6 +22,7 @@
 pub mod assembly;
 pub mod basis;
 pub mod error;
+pub mod fault;
 pub mod modal;
 pub mod model;
 pub mod observer;
@@ -34,6 +35,7 @@ pub mod vehicle;
 pub use assembly::{LoadState, StructuralModel, SystemMatrices, TemperatureProfile};
 pub use basis::{Basis, BasisKind};
 pub use error::StructureError;
+pub use fault::{FaultKind, InjectedFault};
 pub use modal::{FrozenModes, ModeKind, StateMode, UndampedMode, analyze};
 pub use model::{ModelConfig, ModelSwitches, Preset};
 pub use vehicle::Vehicle;

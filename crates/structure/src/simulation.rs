@@ -24,6 +24,7 @@
 
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
 use crate::error::StructureError;
+use crate::fault::{FaultKind, InjectedFault};
 use crate::modal::analyze;
 use crate::observer::{
     EventKind, FlightEvent, FlightObserver, ModesSample, ResponseSample, RunContext,
@@ -265,6 +266,8 @@ pub struct Simulation<'a> {
     pub scenario_name: &'a str,
     /// Scenario text.
     pub scenario_toml: &'a str,
+    /// A forced failure, for testing the failure paths (None in normal runs).
+    pub fault: Option<InjectedFault>,
 }
 
 /// Number of x points at which the temperature field is given to observers.
@@ -283,6 +286,8 @@ struct Plant<'a> {
     omega0: DVector<f64>,
     matrices: SystemMatrices,
     load: LoadState,
+    rigid: usize,
+    fault: Option<InjectedFault>,
 }
 
 impl Plant<'_> {
@@ -308,6 +313,10 @@ impl Plant<'_> {
         self.load_from(&f);
         self.model.assemble_into(&self.load, &mut self.matrices);
         let n = self.omega0.len();
+        if InjectedFault::hits(self.fault.as_ref(), FaultKind::NonFinite, t) {
+            self.matrices.stiffness[(n - 1, n - 1)] = f64::NAN;
+        }
+        self.check_finite(t)?;
         let chol =
             self.matrices
                 .mass
@@ -331,24 +340,113 @@ impl Plant<'_> {
         }
         a.view_mut((n, 0), (n, n)).copy_from(&minv_k);
         a.view_mut((n, n), (n, n)).copy_from(&minv_c);
+        if InjectedFault::hits(self.fault.as_ref(), FaultKind::Stiff, t) {
+            a *= 1e15;
+        }
         Ok(a)
+    }
+
+    /// Every entry of M, C, K finite, or an error naming the entry and its basis functions.
+    fn check_finite(&self, t: f64) -> Result<(), StructureError> {
+        let m = &self.matrices;
+        for (name, matrix) in [("M", &m.mass), ("C", &m.damping), ("K", &m.stiffness)] {
+            if let Some(index) = matrix.iter().position(|x| !x.is_finite()) {
+                let (i, j) = (index % matrix.nrows(), index / matrix.nrows());
+                let functions = if i == j {
+                    basis_function_label(i, self.rigid)
+                } else {
+                    format!(
+                        "{} and {}",
+                        basis_function_label(i, self.rigid),
+                        basis_function_label(j, self.rigid)
+                    )
+                };
+                return Err(StructureError::Numerical {
+                    t_s: t,
+                    message: format!(
+                        "{name}({},{}) = {} ({functions}) in the time integration",
+                        i + 1,
+                        j + 1,
+                        matrix[(i, j)]
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// `e` with the flight state at its time attached (when that state can be computed).
+    fn with_flight_state(&mut self, e: StructureError) -> StructureError {
+        let StructureError::Numerical { t_s, .. } = e else {
+            return e;
+        };
+        match self.flight_state(t_s) {
+            Ok(f) => with_state(e, &f),
+            Err(_) => e,
+        }
     }
 }
 
-/// Fourth-order Magnus step over [t, t + h]; returns the local error estimate.
+/// "elastic mode 3" or "rigid function 1": basis function `j` (0-based) in words.
+fn basis_function_label(j: usize, rigid: usize) -> String {
+    if j < rigid {
+        format!("rigid function {}", j + 1)
+    } else {
+        format!("elastic mode {}", j - rigid + 1)
+    }
+}
+
+/// Component `i` (0-based) of z = [Ω₀∘q, q̇] in words.
+fn state_component_label(i: usize, n: usize, rigid: usize) -> String {
+    if i < n {
+        format!("displacement of {}", basis_function_label(i, rigid))
+    } else {
+        format!("velocity of {}", basis_function_label(i - n, rigid))
+    }
+}
+
+/// One fourth-order Magnus step: the local error estimate, the z component where it is
+/// largest, and the new state if the estimate is within the tolerance.
+struct MagnusStep {
+    error: f64,
+    worst_component: usize,
+    z: Option<DVector<f64>>,
+}
+
+/// Fourth-order Magnus step over [t, t + h]. The exponential is skipped when the error estimate
+/// exceeds `tolerance` (the interval is redone with smaller steps anyway).
 fn magnus_step(
     plant: &mut Plant<'_>,
     t: f64,
     h: f64,
     z: &DVector<f64>,
-) -> Result<(DVector<f64>, f64), StructureError> {
+    tolerance: f64,
+) -> Result<MagnusStep, StructureError> {
     let c = 3f64.sqrt() / 6.0;
     let a1 = plant.state_matrix(t + (0.5 - c) * h)?;
     let a2 = plant.state_matrix(t + (0.5 + c) * h)?;
     let commutator = (&a2 * &a1 - &a1 * &a2) * (3f64.sqrt() / 12.0 * h * h);
-    let omega = (&a1 + &a2) * (0.5 * h) + &commutator;
-    let error = (&commutator * z).norm();
-    Ok((omega.exp() * z, error))
+    let error_vector = &commutator * z;
+    let error = error_vector.norm();
+    let worst_component = error_vector.iamax();
+    if !error.is_finite() {
+        return Err(StructureError::Numerical {
+            t_s: t,
+            message: format!(
+                "fast integrator: error estimate is {error} (largest in the {})",
+                state_component_label(worst_component, plant.omega0.len(), plant.rigid)
+            ),
+        });
+    }
+    let z = (error <= tolerance).then(|| {
+        let omega = (&a1 + &a2) * (0.5 * h) + &commutator;
+        omega.exp() * z
+    });
+    Ok(MagnusStep {
+        error,
+        worst_component,
+        z,
+    })
 }
 
 /// The ode_solvers system of the reference integrator.
@@ -542,6 +640,8 @@ impl Simulation<'_> {
             omega0,
             matrices: SystemMatrices::zeros(n),
             load: LoadState::default(),
+            rigid,
+            fault: self.fault,
         };
         let (tracking_sender, tracking) = std::sync::mpsc::sync_channel(256);
         let log_threshold = config.onset_threshold.ln();
@@ -603,6 +703,7 @@ impl Simulation<'_> {
                     tracking_count,
                     tracking_dt,
                     t_end,
+                    self.fault,
                     tracking_sender,
                 )
             });
@@ -793,7 +894,7 @@ impl Simulation<'_> {
                 for piece in pieces.windows(2) {
                     let (a, b) = (piece[0], piece[1]);
                     let g_before = response.log_growth;
-                    match config.integrator {
+                    let integrated = match config.integrator {
                         IntegratorKind::Fast => fast_interval(
                             &mut plant,
                             a,
@@ -802,7 +903,7 @@ impl Simulation<'_> {
                             &mut substeps,
                             config.fast_tolerance,
                             summary,
-                        )?,
+                        ),
                         IntegratorKind::Reference => reference_interval(
                             &mut plant,
                             a,
@@ -811,8 +912,9 @@ impl Simulation<'_> {
                             &mut h_reference,
                             config,
                             summary,
-                        )?,
-                    }
+                        ),
+                    };
+                    integrated.map_err(|e| plant.with_flight_state(e))?;
                     if summary.onset.is_none() && response.log_growth >= log_threshold {
                         // g is smooth on the scale of a step: interpolate linearly in the piece.
                         let frac = (log_threshold - g_before) / (response.log_growth - g_before);
@@ -863,6 +965,7 @@ fn produce_tracking(
     count: u64,
     dt: f64,
     t_end: f64,
+    fault: Option<InjectedFault>,
     sender: std::sync::mpsc::SyncSender<Result<TrackingInstant, StructureError>>,
 ) {
     let mut trajectory = flight.integrator();
@@ -880,7 +983,20 @@ fn produce_tracking(
             trajectory.forget_before(t_s);
             model.check_thermal(t_s, &f.thermal_weights)?;
             model.assemble_into(&LoadState::from_flight(&f), &mut matrices);
-            let frozen = analyze(&matrices, rigid, t_s).map_err(|e| with_state(e, &f))?;
+            let frozen = if InjectedFault::hits(fault.as_ref(), FaultKind::EigenSolve, t_s) {
+                Err(StructureError::Numerical {
+                    t_s,
+                    message: format!(
+                        "frozen-time analysis: eigen-solve of the {0}x{0} state matrix (all {1} \
+                         basis functions) failed (injected fault)",
+                        2 * model.dof(),
+                        model.dof()
+                    ),
+                })
+            } else {
+                analyze(&matrices, rigid, t_s)
+            }
+            .map_err(|e| with_state(e, &f))?;
             let tracked = tracker.track(&frozen, rigid);
             Ok(TrackingInstant {
                 index,
@@ -934,6 +1050,9 @@ fn renormalise(response: &mut Response, t: f64) -> Result<(), StructureError> {
     Ok(())
 }
 
+/// Most Magnus steps per output interval before the fast integrator gives up (step underflow).
+const MAX_SUBSTEPS: u64 = 1 << 20;
+
 /// Fast integrator over [a, b] in `substeps` equal Magnus steps, refined while the error
 /// estimate exceeds the tolerance.
 fn fast_interval(
@@ -951,30 +1070,42 @@ fn fast_interval(
         let mut z = response.z.clone();
         let mut log_growth = 0.0;
         let mut worst: f64 = 0.0;
+        let mut rejected = None;
         for i in 0..k {
             let t = a + i as f64 * h;
-            let (next, error) = magnus_step(plant, t, h, &z)?;
-            worst = worst.max(error);
+            let step = magnus_step(plant, t, h, &z, tolerance)?;
+            worst = worst.max(step.error);
+            let Some(next) = step.z else {
+                rejected = Some((t, step.error, step.worst_component));
+                break;
+            };
             let norm = next.norm();
             if !(norm.is_finite() && norm > 0.0) {
+                let component = next.iter().position(|x| !x.is_finite()).unwrap_or(0);
                 return Err(StructureError::Numerical {
                     t_s: t,
-                    message: format!("state norm became {norm}"),
+                    message: format!(
+                        "fast integrator: state norm became {norm} (first bad entry: {})",
+                        state_component_label(component, plant.omega0.len(), plant.rigid)
+                    ),
                 });
             }
             z = next / norm;
             log_growth += norm.ln();
         }
-        if worst > tolerance && k < 1 << 20 {
-            *substeps = k * 2;
-            summary.rejected_steps += k;
-            continue;
-        }
-        if worst > tolerance {
+        if let Some((t, error, component)) = rejected {
+            if k < MAX_SUBSTEPS {
+                *substeps = k * 2;
+                summary.rejected_steps += k;
+                continue;
+            }
             return Err(StructureError::Numerical {
-                t_s: a,
+                t_s: t,
                 message: format!(
-                    "fast integrator step underflow: error {worst:e} > {tolerance:e} with h = {h:e} s"
+                    "fast integrator step-size underflow: error estimate {error:e} > tolerance \
+                     {tolerance:e} with h = {h:e} s ({MAX_SUBSTEPS} steps per interval); largest \
+                     in the {}",
+                    state_component_label(component, plant.omega0.len(), plant.rigid)
                 ),
             });
         }
@@ -1030,9 +1161,19 @@ fn reference_interval(
     if let Some(e) = failure.into_inner() {
         return Err(e);
     }
-    let stats = stats.map_err(|e| StructureError::Numerical {
-        t_s: reached,
-        message: format!("reference integrator failed: {e:?}"),
+    let stats = stats.map_err(|e| {
+        use ode_solvers::dop_shared::IntegrationError as E;
+        let (t_s, what) = match e {
+            E::StepSizeUnderflow { x } => (x, "step-size underflow".to_string()),
+            E::MaxNumStepReached { x, n_step } => {
+                (x, format!("more than {n_step} steps in one output interval"))
+            }
+            E::StiffnessDetected { x } => (x, "stiffness detected".to_string()),
+        };
+        StructureError::Numerical {
+            t_s,
+            message: format!("reference integrator (Dop853): {what}"),
+        }
     })?;
     summary.steps += stats.accepted_steps as u64;
     summary.rejected_steps += stats.rejected_steps as u64;
