@@ -180,6 +180,8 @@ pub struct StructuralModel {
     thermal: Vec<DMatrix<f64>>,
     /// α_E ΔTₛ(x_p) at each quadrature point p, per station (for the E > 0 check).
     softening: Vec<Vec<f64>>,
+    /// minₚ of each station's `softening` (≤ 0).
+    softening_min: Vec<f64>,
     /// Boundary matrices [φᵢφⱼ] at x = l and at x = 0.
     ends: [DMatrix<f64>; 2],
 }
@@ -215,6 +217,7 @@ impl StructuralModel {
             elastic: DMatrix::zeros(0, 0),
             thermal: Vec::new(),
             softening: Vec::new(),
+            softening_min: Vec::new(),
             ends: [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)],
         };
         let rule = model.rule();
@@ -252,6 +255,9 @@ impl StructuralModel {
                 DMatrix::zeros(model.basis.len(), model.basis.len())
             };
             model.thermal.push(k);
+            model
+                .softening_min
+                .push(alpha_dt.iter().copied().fold(0.0, f64::min));
             model.softening.push(alpha_dt);
         }
         let at = |x: f64| model.basis_row(x).0;
@@ -507,6 +513,19 @@ impl StructuralModel {
 
     /// Checks that E stays positive; the error names the margin.
     pub fn check_thermal(&self, t_s: f64, thermal_weights: &[f64]) -> Result<(), StructureError> {
+        // Cheap sufficient test first: with weights ≥ 0, E/E₀ ≥ 1 + Σ wₛ minₓ α_EΔTₛ(x).
+        if self.switches.thermal && thermal_weights.iter().all(|&w| w >= 0.0) {
+            let bound = 1.0
+                + self
+                    .softening_min
+                    .iter()
+                    .zip(thermal_weights)
+                    .map(|(s, w)| w * s)
+                    .sum::<f64>();
+            if bound > 0.0 {
+                return Ok(());
+            }
+        }
         let ratio = self.min_modulus_ratio(thermal_weights);
         if ratio > 0.0 {
             Ok(())

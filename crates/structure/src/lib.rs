@@ -21,7 +21,9 @@
 
 pub mod assembly;
 pub mod basis;
+pub mod eigen;
 pub mod error;
+pub mod expm;
 pub mod fault;
 pub mod modal;
 pub mod model;

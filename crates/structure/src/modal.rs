@@ -99,7 +99,13 @@ impl FrozenModes {
     }
 }
 
-/// Eigenvalues and unit eigenvectors of a real square matrix (faer).
+/// Largest matrix given to [`crate::eigen::eigen_small`]; faer's blocked solver above (measured
+/// on random matrices: 2.5× faster at 12×12, 1.3× at 24×24, even at 32×32).
+const SMALL_EIGEN_SIZE: usize = 24;
+
+/// Eigenvalues and unit eigenvectors of a real square matrix: [`crate::eigen::eigen_small`]
+/// up to [`SMALL_EIGEN_SIZE`] (unblocked, fast at that size), faer's solver above it or if the
+/// small solver's QR iteration does not converge.
 pub fn eigen_general(
     a: &DMatrix<f64>,
     t_s: f64,
@@ -110,6 +116,11 @@ pub fn eigen_general(
             t_s,
             message: "non-finite entry in the matrix of the eigenproblem".into(),
         });
+    }
+    if n <= SMALL_EIGEN_SIZE
+        && let Ok(result) = crate::eigen::eigen_small(a)
+    {
+        return Ok(result);
     }
     let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
     let evd = faer::linalg::solvers::Eigen::new_from_real(m.as_ref()).map_err(|e| {

@@ -24,6 +24,7 @@
 
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
 use crate::error::StructureError;
+use crate::expm::Expm;
 use crate::fault::{FaultKind, InjectedFault};
 use crate::modal::analyze;
 use crate::observer::{
@@ -288,6 +289,8 @@ struct Plant<'a> {
     load: LoadState,
     rigid: usize,
     fault: Option<InjectedFault>,
+    /// M⁻¹[K C] (n×2n), reused.
+    solved: DMatrix<f64>,
 }
 
 impl Plant<'_> {
@@ -307,8 +310,8 @@ impl Plant<'_> {
         self.load.thermal_weights.clone_from(&f.thermal_weights);
     }
 
-    /// A_z(t) (see the module docs).
-    fn state_matrix(&mut self, t: f64) -> Result<DMatrix<f64>, StructureError> {
+    /// A_z(t) (see the module docs) into `a` (2n×2n).
+    fn state_matrix(&mut self, t: f64, a: &mut DMatrix<f64>) -> Result<(), StructureError> {
         let f = self.flight_state(t)?;
         self.load_from(&f);
         self.model.assemble_into(&self.load, &mut self.matrices);
@@ -329,21 +332,27 @@ impl Plant<'_> {
                         f.mach, f.fuel_kg_m
                     ),
                 })?;
-        let mut a = DMatrix::zeros(2 * n, 2 * n);
-        let mut minv_k = chol.solve(&self.matrices.stiffness);
-        for j in 0..n {
-            minv_k.column_mut(j).scale_mut(-1.0 / self.omega0[j]);
-        }
-        let minv_c = -chol.solve(&self.matrices.damping);
+        // M⁻¹[K C] in one solve, in place.
+        self.solved
+            .view_mut((0, 0), (n, n))
+            .copy_from(&self.matrices.stiffness);
+        self.solved
+            .view_mut((0, n), (n, n))
+            .copy_from(&self.matrices.damping);
+        chol.solve_mut(&mut self.solved);
+        a.fill(0.0);
         for j in 0..n {
             a[(j, n + j)] = self.omega0[j];
+            let scale = -1.0 / self.omega0[j];
+            for i in 0..n {
+                a[(n + i, j)] = self.solved[(i, j)] * scale;
+                a[(n + i, n + j)] = -self.solved[(i, n + j)];
+            }
         }
-        a.view_mut((n, 0), (n, n)).copy_from(&minv_k);
-        a.view_mut((n, n), (n, n)).copy_from(&minv_c);
         if InjectedFault::hits(self.fault.as_ref(), FaultKind::Stiff, t) {
-            a *= 1e15;
+            *a *= 1e15;
         }
-        Ok(a)
+        Ok(())
     }
 
     /// Every entry of M, C, K finite, or an error naming the entry and its basis functions.
@@ -405,60 +414,106 @@ fn state_component_label(i: usize, n: usize, rigid: usize) -> String {
     }
 }
 
-/// One fourth-order Magnus step: the local error estimate, the z component where it is
-/// largest, and the new state if the estimate is within the tolerance.
-struct MagnusStep {
-    error: f64,
-    worst_component: usize,
-    z: Option<DVector<f64>>,
+/// The fast integrator's state between output intervals: steps per interval, tolerance, and the
+/// buffers of the Magnus steps (2n×2n), reused from step to step.
+struct MagnusWork {
+    substeps: u64,
+    tolerance: f64,
+    a1: DMatrix<f64>,
+    a2: DMatrix<f64>,
+    commutator: DMatrix<f64>,
+    omega: DMatrix<f64>,
+    propagator: DMatrix<f64>,
+    expm: Expm,
+    error: DVector<f64>,
+    z: DVector<f64>,
+    z_next: DVector<f64>,
 }
 
-/// Fourth-order Magnus step over [t, t + h]. The exponential is skipped when the error estimate
-/// exceeds `tolerance` (the interval is redone with smaller steps anyway).
+impl MagnusWork {
+    fn new(size: usize, tolerance: f64) -> Self {
+        let matrix = || DMatrix::zeros(size, size);
+        Self {
+            substeps: 1,
+            tolerance,
+            a1: matrix(),
+            a2: matrix(),
+            commutator: matrix(),
+            omega: matrix(),
+            propagator: matrix(),
+            expm: Expm::new(size),
+            error: DVector::zeros(size),
+            z: DVector::zeros(size),
+            z_next: DVector::zeros(size),
+        }
+    }
+}
+
+/// The local error estimate of one Magnus step and the z component where it is largest.
+struct StepError {
+    error: f64,
+    worst_component: usize,
+}
+
+/// Fourth-order Magnus step over [t, t + h] from `work.z`; when the error estimate is within
+/// `tolerance` the new state is left in `work.z_next` and `accepted` is true. The exponential
+/// is skipped otherwise (the interval is redone with smaller steps anyway).
 fn magnus_step(
     plant: &mut Plant<'_>,
+    work: &mut MagnusWork,
     t: f64,
     h: f64,
-    z: &DVector<f64>,
-    tolerance: f64,
-) -> Result<MagnusStep, StructureError> {
+) -> Result<(StepError, bool), StructureError> {
     let c = 3f64.sqrt() / 6.0;
-    let a1 = plant.state_matrix(t + (0.5 - c) * h)?;
-    let a2 = plant.state_matrix(t + (0.5 + c) * h)?;
-    let commutator = (&a2 * &a1 - &a1 * &a2) * (3f64.sqrt() / 12.0 * h * h);
-    let error_vector = &commutator * z;
-    let error = error_vector.norm();
-    let worst_component = error_vector.iamax();
-    if !error.is_finite() {
+    plant.state_matrix(t + (0.5 - c) * h, &mut work.a1)?;
+    plant.state_matrix(t + (0.5 + c) * h, &mut work.a2)?;
+    let scale = 3f64.sqrt() / 12.0 * h * h;
+    work.commutator.gemm(scale, &work.a2, &work.a1, 0.0);
+    work.commutator.gemm(-scale, &work.a1, &work.a2, 1.0);
+    work.error.gemv(1.0, &work.commutator, &work.z, 0.0);
+    let step = StepError {
+        error: work.error.norm(),
+        worst_component: work.error.iamax(),
+    };
+    if !step.error.is_finite() {
         return Err(StructureError::Numerical {
             t_s: t,
             message: format!(
-                "fast integrator: error estimate is {error} (largest in the {})",
-                state_component_label(worst_component, plant.omega0.len(), plant.rigid)
+                "fast integrator: error estimate is {} (largest in the {})",
+                step.error,
+                state_component_label(step.worst_component, plant.omega0.len(), plant.rigid)
             ),
         });
     }
-    let z = (error <= tolerance).then(|| {
-        let omega = (&a1 + &a2) * (0.5 * h) + &commutator;
-        omega.exp() * z
-    });
-    Ok(MagnusStep {
-        error,
-        worst_component,
-        z,
-    })
+    if step.error > work.tolerance {
+        return Ok((step, false));
+    }
+    work.omega.copy_from(&work.commutator);
+    work.omega
+        .zip_zip_apply(&work.a1, &work.a2, |o, a1, a2| *o += 0.5 * h * (a1 + a2));
+    work.expm
+        .exp_into(&work.omega, &mut work.propagator)
+        .ok_or_else(|| StructureError::Numerical {
+            t_s: t,
+            message: "fast integrator: the Padé denominator of exp(Ω) is singular".into(),
+        })?;
+    work.z_next.gemv(1.0, &work.propagator, &work.z, 0.0);
+    Ok((step, true))
 }
 
 /// The ode_solvers system of the reference integrator.
 struct ReferenceSystem<'p, 'q, 'a> {
     plant: &'p std::cell::RefCell<&'q mut Plant<'a>>,
     failure: &'p std::cell::RefCell<Option<StructureError>>,
+    /// A_z buffer.
+    a: std::cell::RefCell<DMatrix<f64>>,
 }
 
 impl ode_solvers::System<f64, DVector<f64>> for ReferenceSystem<'_, '_, '_> {
     fn system(&self, t: f64, z: &DVector<f64>, dz: &mut DVector<f64>) {
-        match self.plant.borrow_mut().state_matrix(t) {
-            Ok(a) => dz.copy_from(&(a * z)),
+        let mut a = self.a.borrow_mut();
+        match self.plant.borrow_mut().state_matrix(t, &mut a) {
+            Ok(()) => dz.gemv(1.0, &a, z, 0.0),
             Err(e) => {
                 dz.fill(f64::NAN);
                 self.failure.borrow_mut().get_or_insert(e);
@@ -642,7 +697,9 @@ impl Simulation<'_> {
             load: LoadState::default(),
             rigid,
             fault: self.fault,
+            solved: DMatrix::zeros(n, 2 * n),
         };
+        let mut magnus = MagnusWork::new(2 * n, config.fast_tolerance);
         let (tracking_sender, tracking) = std::sync::mpsc::sync_channel(256);
         let log_threshold = config.onset_threshold.ln();
 
@@ -681,7 +738,6 @@ impl Simulation<'_> {
         let mut previous_sigma: Option<(f64, f64, f64, f64)> = None;
         let mut last_mach_floor = f0.mach.floor();
         let mut growth_history: VecDeque<(f64, f64)> = VecDeque::new();
-        let mut substeps: u64 = 1;
         let mut h_reference = output_dt / 16.0;
 
         let emit = |observer: &mut dyn FlightObserver, event: FlightEvent| {
@@ -699,10 +755,8 @@ impl Simulation<'_> {
                 produce_tracking(
                     model,
                     flight,
-                    rigid,
                     tracking_count,
                     tracking_dt,
-                    t_end,
                     self.fault,
                     tracking_sender,
                 )
@@ -895,15 +949,9 @@ impl Simulation<'_> {
                     let (a, b) = (piece[0], piece[1]);
                     let g_before = response.log_growth;
                     let integrated = match config.integrator {
-                        IntegratorKind::Fast => fast_interval(
-                            &mut plant,
-                            a,
-                            b,
-                            &mut response,
-                            &mut substeps,
-                            config.fast_tolerance,
-                            summary,
-                        ),
+                        IntegratorKind::Fast => {
+                            fast_interval(&mut plant, &mut magnus, a, b, &mut response, summary)
+                        }
                         IntegratorKind::Reference => reference_interval(
                             &mut plant,
                             a,
@@ -961,13 +1009,12 @@ struct TrackingInstant {
 fn produce_tracking(
     model: &StructuralModel,
     flight: &Flight,
-    rigid: usize,
     count: u64,
     dt: f64,
-    t_end: f64,
     fault: Option<InjectedFault>,
     sender: std::sync::mpsc::SyncSender<Result<TrackingInstant, StructureError>>,
 ) {
+    let (rigid, t_end) = (model.basis().rigid_count(), flight.t_end_s());
     let mut trajectory = flight.integrator();
     let mut tracker = ModeTracker::new();
     let mut matrices = SystemMatrices::zeros(model.dof());
@@ -1057,31 +1104,30 @@ const MAX_SUBSTEPS: u64 = 1 << 20;
 /// estimate exceeds the tolerance.
 fn fast_interval(
     plant: &mut Plant<'_>,
+    work: &mut MagnusWork,
     a: f64,
     b: f64,
     response: &mut Response,
-    substeps: &mut u64,
-    tolerance: f64,
     summary: &mut RunSummary,
 ) -> Result<(), StructureError> {
     loop {
-        let k = *substeps;
+        let (k, tolerance) = (work.substeps, work.tolerance);
         let h = (b - a) / k as f64;
-        let mut z = response.z.clone();
+        work.z.copy_from(&response.z);
         let mut log_growth = 0.0;
         let mut worst: f64 = 0.0;
         let mut rejected = None;
         for i in 0..k {
             let t = a + i as f64 * h;
-            let step = magnus_step(plant, t, h, &z, tolerance)?;
+            let (step, accepted) = magnus_step(plant, work, t, h)?;
             worst = worst.max(step.error);
-            let Some(next) = step.z else {
+            if !accepted {
                 rejected = Some((t, step.error, step.worst_component));
                 break;
-            };
-            let norm = next.norm();
+            }
+            let norm = work.z_next.norm();
             if !(norm.is_finite() && norm > 0.0) {
-                let component = next.iter().position(|x| !x.is_finite()).unwrap_or(0);
+                let component = work.z_next.iter().position(|x| !x.is_finite()).unwrap_or(0);
                 return Err(StructureError::Numerical {
                     t_s: t,
                     message: format!(
@@ -1090,12 +1136,13 @@ fn fast_interval(
                     ),
                 });
             }
-            z = next / norm;
+            work.z.copy_from(&work.z_next);
+            work.z.unscale_mut(norm);
             log_growth += norm.ln();
         }
         if let Some((t, error, component)) = rejected {
             if k < MAX_SUBSTEPS {
-                *substeps = k * 2;
+                work.substeps = k * 2;
                 summary.rejected_steps += k;
                 continue;
             }
@@ -1110,10 +1157,10 @@ fn fast_interval(
             });
         }
         summary.steps += k;
-        response.z = z;
+        response.z.copy_from(&work.z);
         response.log_growth += log_growth;
         if worst < tolerance / 64.0 && k > 1 {
-            *substeps = k / 2;
+            work.substeps = k / 2;
         }
         return Ok(());
     }
@@ -1131,9 +1178,11 @@ fn reference_interval(
 ) -> Result<(), StructureError> {
     let plant = std::cell::RefCell::new(plant);
     let failure = std::cell::RefCell::new(None);
+    let size = response.z.len();
     let system = ReferenceSystem {
         plant: &plant,
         failure: &failure,
+        a: std::cell::RefCell::new(DMatrix::zeros(size, size)),
     };
     let mut solver = ode_solvers::Dop853::from_param(
         system,
@@ -1165,9 +1214,10 @@ fn reference_interval(
         use ode_solvers::dop_shared::IntegrationError as E;
         let (t_s, what) = match e {
             E::StepSizeUnderflow { x } => (x, "step-size underflow".to_string()),
-            E::MaxNumStepReached { x, n_step } => {
-                (x, format!("more than {n_step} steps in one output interval"))
-            }
+            E::MaxNumStepReached { x, n_step } => (
+                x,
+                format!("more than {n_step} steps in one output interval"),
+            ),
             E::StiffnessDetected { x } => (x, "stiffness detected".to_string()),
         };
         StructureError::Numerical {

@@ -456,3 +456,26 @@ fn thermal_stiffness_from_tables_matches_the_formula_within_the_interpolation_bo
         }
     }
 }
+
+/// `check_thermal` (a cheap sufficient bound first, the exact scan only when it fails) accepts a
+/// thermal state exactly when the smallest E/E₀ over the quadrature points is > 0. Weights run
+/// to 6 so that E/E₀ crosses zero (α_E = −4e-4/K, ΔT up to ≈ 740 K: E/E₀ ≥ 0.70 at w = 1).
+#[test]
+fn thermal_check_agrees_with_the_exact_minimum() {
+    let model = paper_model(4, formula_profiles());
+    let (mut accepted, mut refused) = (0, 0);
+    for i in 0..=60 {
+        for j in 0..=60 {
+            let weights = [0.1 * i as f64, 0.1 * j as f64];
+            let exact = model.min_modulus_ratio(&weights) > 0.0;
+            assert_eq!(
+                model.check_thermal(0.0, &weights).is_ok(),
+                exact,
+                "weights {weights:?}: ratio {}",
+                model.min_modulus_ratio(&weights)
+            );
+            if exact { accepted += 1 } else { refused += 1 }
+        }
+    }
+    assert!(accepted > 100 && refused > 100, "{accepted} / {refused}");
+}
