@@ -479,3 +479,49 @@ fn thermal_check_agrees_with_the_exact_minimum() {
     }
     assert!(accepted > 100 && refused > 100, "{accepted} / {refused}");
 }
+
+/// The small unblocked eigen-solver against faer on the boost's own 12×12 state matrices, from
+/// rest through divergence (Ma 5.8) and the coalescence of modes 1 and 2 (Ma 6.56): the same
+/// spectrum to √ε·max|λ| (a double, defective root moves by O(√ε‖A‖) under rounding, so
+/// nothing tighter holds near the coalescence), and residuals ‖Av − λv‖ ≤ 1e-11·max|λ|.
+#[test]
+fn small_eigen_solver_agrees_with_faer_along_the_flight() {
+    type C = nalgebra::Complex<f64>;
+    let model = paper_model(6, formula_profiles());
+    for step in 0..=28 {
+        let mach = 0.25 * step as f64;
+        let m = model.assemble(&x51a_load(mach, 200.0, PAPER_FUEL_KG_M, vec![0.0, 0.0]));
+        let chol = m.mass.clone().cholesky().expect("SPD");
+        let n = m.mass.nrows();
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        a.view_mut((0, n), (n, n)).fill_with_identity();
+        a.view_mut((n, 0), (n, n))
+            .copy_from(&(-chol.solve(&m.stiffness)));
+        a.view_mut((n, n), (n, n))
+            .copy_from(&(-chol.solve(&m.damping)));
+        let (values, vectors) = structure::eigen::eigen_small(&a).expect("converges");
+        let scale = values.iter().map(|l| l.norm()).fold(0.0, f64::max);
+        let ac = a.map(|x| C::new(x, 0.0));
+        for (l, v) in values.iter().zip(&vectors) {
+            let residual = (&ac * v - v * *l).norm();
+            assert!(
+                residual <= 1e-11 * scale,
+                "Ma {mach}: residual {residual:e}"
+            );
+        }
+        let fm = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| a[(i, j)]);
+        let reference = fm.as_ref().eigenvalues().expect("faer");
+        // Match each of ours to the nearest remaining reference eigenvalue.
+        let mut theirs: Vec<C> = reference.iter().copied().collect();
+        for x in &values {
+            let (index, d) = theirs
+                .iter()
+                .enumerate()
+                .map(|(i, y)| (i, (x - y).norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .expect("same count");
+            let y = theirs.remove(index);
+            assert!(d <= f64::EPSILON.sqrt() * scale, "Ma {mach}: {x} vs {y}");
+        }
+    }
+}
