@@ -512,7 +512,7 @@ fn small_eigen_solver_agrees_with_faer_along_the_flight() {
         let fm = faer::Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| a[(i, j)]);
         let reference = fm.as_ref().eigenvalues().expect("faer");
         // Match each of ours to the nearest remaining reference eigenvalue.
-        let mut theirs: Vec<C> = reference.iter().copied().collect();
+        let mut theirs: Vec<C> = reference.to_vec();
         for x in &values {
             let (index, d) = theirs
                 .iter()
