@@ -10,7 +10,7 @@
 //! algorithm (with Higham's 2009 refinements) but allocates every intermediate, which at n = 6
 //! cost about as much as the arithmetic.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// θₘ of Higham (2005), Table 2.3 (double precision), for m = 3, 5, 7, 9, 13.
 const THETA: [(usize, f64); 5] = [
@@ -70,6 +70,9 @@ pub struct Expm {
     u: DMatrix<f64>,
     v: DMatrix<f64>,
     work: DMatrix<f64>,
+    pivots: Vec<usize>,
+    vector: DVector<f64>,
+    propagator: DMatrix<f64>,
 }
 
 impl Expm {
@@ -84,12 +87,66 @@ impl Expm {
             u: zero(),
             v: zero(),
             work: zero(),
+            pivots: vec![0; size],
+            vector: DVector::zeros(size),
+            propagator: zero(),
         }
     }
 
-    /// exp(`a`) into `out` (same size as the buffers). None if the Padé denominator is
-    /// singular, which for ‖A/2ˢ‖₁ ≤ θ₁₃ happens only for non-finite input.
+    /// exp(`a`) into `out` (same size as the buffers). None for non-finite input or a
+    /// singular Padé denominator (which for ‖A/2ˢ‖₁ ≤ θ₁₃ needs non-finite input).
     pub fn exp_into(&mut self, a: &DMatrix<f64>, out: &mut DMatrix<f64>) -> Option<()> {
+        let squarings = self.pade(a)?;
+        // (V − U) X = V + U
+        out.copy_from(&self.v);
+        add_scaled(out, 1.0, &self.u);
+        let columns = out.ncols();
+        let size = out.nrows();
+        for j in 0..columns {
+            lu_solve(
+                &self.work,
+                &self.pivots,
+                &mut out.as_mut_slice()[j * size..(j + 1) * size],
+            );
+        }
+        for _ in 0..squarings {
+            gemm_small(&mut self.a2, 1.0, out, out, 0.0);
+            std::mem::swap(out, &mut self.a2);
+        }
+        Some(())
+    }
+
+    /// exp(`a`)·`z` into `out` = r(A/2ˢ)^(2ˢ) z, applied to the vector: 2ˢ matrix-vector
+    /// products and triangular solves instead of s matrix squarings and an n-column solve
+    /// (for s ≤ 4; the matrix is squared beyond that).
+    pub fn apply(
+        &mut self,
+        a: &DMatrix<f64>,
+        z: &DVector<f64>,
+        out: &mut DVector<f64>,
+    ) -> Option<()> {
+        let squarings = self.pade(a)?;
+        if squarings > 4 {
+            let mut propagator = std::mem::take(&mut self.propagator);
+            let result = self.exp_into(a, &mut propagator);
+            out.gemv(1.0, &propagator, z, 0.0);
+            self.propagator = propagator;
+            return result;
+        }
+        // u ← V + U (the numerator); work holds the LU factors of V − U.
+        add_scaled(&mut self.u, 1.0, &self.v);
+        out.copy_from(z);
+        for _ in 0..(1 << squarings) {
+            self.vector.gemv(1.0, &self.u, out, 0.0);
+            lu_solve(&self.work, &self.pivots, self.vector.as_mut_slice());
+            out.copy_from(&self.vector);
+        }
+        Some(())
+    }
+
+    /// Scales `a` by 2⁻ˢ, forms Uₘ and Vₘ (in `u`, `v`) and the LU factors of V − U (in
+    /// `work`, `pivots`); returns s. None for non-finite input or a singular V − U.
+    fn pade(&mut self, a: &DMatrix<f64>) -> Option<i32> {
         let n = a.nrows();
         if a.iter().any(|x| !x.is_finite()) {
             return None;
@@ -104,7 +161,7 @@ impl Expm {
             self.a.scale_mut(0.5f64.powi(squarings));
         }
         let b = pade_coefficients(m);
-        self.a2.gemm(1.0, &self.a, &self.a, 0.0);
+        gemm_small(&mut self.a2, 1.0, &self.a, &self.a, 0.0);
         // work = odd polynomial in A² (U = A·work), v = even polynomial.
         self.work.fill(0.0);
         self.v.fill(0.0);
@@ -113,8 +170,8 @@ impl Expm {
             self.v[(i, i)] = b[0];
         }
         if m == 13 {
-            self.a4.gemm(1.0, &self.a2, &self.a2, 0.0);
-            self.a6.gemm(1.0, &self.a4, &self.a2, 0.0);
+            gemm_small(&mut self.a4, 1.0, &self.a2, &self.a2, 0.0);
+            gemm_small(&mut self.a6, 1.0, &self.a4, &self.a2, 0.0);
             // U = A[A⁶(b₁₃A⁶ + b₁₁A⁴ + b₉A²) + b₇A⁶ + b₅A⁴ + b₃A² + b₁I]
             self.u.copy_from(&self.a6);
             self.u.scale_mut(b[13]);
@@ -123,7 +180,7 @@ impl Expm {
             add_scaled(&mut self.work, b[7], &self.a6);
             add_scaled(&mut self.work, b[5], &self.a4);
             add_scaled(&mut self.work, b[3], &self.a2);
-            self.work.gemm(1.0, &self.a6, &self.u, 1.0);
+            gemm_small(&mut self.work, 1.0, &self.a6, &self.u, 1.0);
             // V = A⁶(b₁₂A⁶ + b₁₀A⁴ + b₈A²) + b₆A⁶ + b₄A⁴ + b₂A² + b₀I
             self.u.copy_from(&self.a6);
             self.u.scale_mut(b[12]);
@@ -132,7 +189,7 @@ impl Expm {
             add_scaled(&mut self.v, b[6], &self.a6);
             add_scaled(&mut self.v, b[4], &self.a4);
             add_scaled(&mut self.v, b[2], &self.a2);
-            self.v.gemm(1.0, &self.a6, &self.u, 1.0);
+            gemm_small(&mut self.v, 1.0, &self.a6, &self.u, 1.0);
         } else {
             // Powers A², A⁴, … in turn: work = Σ b₂ₖ₊₁A²ᵏ, v = Σ b₂ₖA²ᵏ.
             self.a4.copy_from(&self.a2);
@@ -140,26 +197,97 @@ impl Expm {
                 add_scaled(&mut self.work, b[2 * k + 1], &self.a4);
                 add_scaled(&mut self.v, b[2 * k], &self.a4);
                 if k < m / 2 {
-                    self.a6.gemm(1.0, &self.a4, &self.a2, 0.0);
+                    gemm_small(&mut self.a6, 1.0, &self.a4, &self.a2, 0.0);
                     std::mem::swap(&mut self.a4, &mut self.a6);
                 }
             }
         }
-        self.u.gemm(1.0, &self.a, &self.work, 0.0);
-        // (V − U) X = V + U
+        gemm_small(&mut self.u, 1.0, &self.a, &self.work, 0.0);
         self.work.copy_from(&self.v);
         add_scaled(&mut self.work, -1.0, &self.u);
-        out.copy_from(&self.v);
-        add_scaled(out, 1.0, &self.u);
-        let lu = self.work.clone().lu();
-        if !lu.solve_mut(out) {
-            return None;
+        lu_in_place(&mut self.work, &mut self.pivots).then_some(squarings)
+    }
+}
+
+/// out ← α·a·b + β·out for small column-major matrices: plain loops, contiguous in the inner
+/// one, no packing buffers (matrixmultiply's set-up costs more than a 12×12 product).
+pub fn gemm_small(
+    out: &mut DMatrix<f64>,
+    alpha: f64,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    beta: f64,
+) {
+    let (m, k) = a.shape();
+    let n = b.ncols();
+    assert!(
+        b.nrows() == k && out.shape() == (m, n),
+        "gemm_small: shapes"
+    );
+    let (a, b) = (a.as_slice(), b.as_slice());
+    for (j, column) in out.as_mut_slice().chunks_exact_mut(m).enumerate() {
+        if beta == 0.0 {
+            column.fill(0.0);
+        } else if beta != 1.0 {
+            column.iter_mut().for_each(|x| *x *= beta);
         }
-        for _ in 0..squarings {
-            self.work.gemm(1.0, out, out, 0.0);
-            std::mem::swap(out, &mut self.work);
+        for p in 0..k {
+            let scale = alpha * b[j * k + p];
+            for (o, x) in column.iter_mut().zip(&a[p * m..(p + 1) * m]) {
+                *o += scale * x;
+            }
         }
-        Some(())
+    }
+}
+
+/// LU factorisation with partial pivoting in place (L unit lower, U upper); false if singular.
+fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
+    let n = a.nrows();
+    for k in 0..n {
+        let (p, largest) = (k..n)
+            .map(|i| (i, a[(i, k)].abs()))
+            .fold((k, -1.0), |best, x| if x.1 > best.1 { x } else { best });
+        if largest == 0.0 || !largest.is_finite() {
+            return false;
+        }
+        pivots[k] = p;
+        if p != k {
+            a.swap_rows(p, k);
+        }
+        let pivot = a[(k, k)];
+        for i in k + 1..n {
+            a[(i, k)] /= pivot;
+        }
+        for j in k + 1..n {
+            let factor = a[(k, j)];
+            if factor != 0.0 {
+                for i in k + 1..n {
+                    a[(i, j)] -= a[(i, k)] * factor;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// x ← (LU)⁻¹ P x with the factors of [`lu_in_place`].
+fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], x: &mut [f64]) {
+    let n = lu.nrows();
+    for k in 0..n {
+        x.swap(k, pivots[k]);
+    }
+    for j in 0..n {
+        let xj = x[j];
+        for i in j + 1..n {
+            x[i] -= lu[(i, j)] * xj;
+        }
+    }
+    for j in (0..n).rev() {
+        x[j] /= lu[(j, j)];
+        let xj = x[j];
+        for i in 0..j {
+            x[i] -= lu[(i, j)] * xj;
+        }
     }
 }
 
@@ -242,6 +370,46 @@ mod tests {
                 (&out - &reference).amax() / scale
             );
         }
+    }
+
+    /// exp(A)·z applied to the vector equals the matrix exponential times z, over every Padé
+    /// branch, 1–3 squarings and the squared-matrix path beyond 4 (norm 200: s = 6).
+    #[test]
+    fn apply_equals_matrix_times_vector() {
+        let mut state = 0x1234_5678_9abc_def1u64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut expm = Expm::new(12);
+        let (mut matrix, mut applied) = (DMatrix::zeros(12, 12), DVector::zeros(12));
+        for target in [1e-3, 0.2, 2.0, 5.0, 12.0, 40.0, 200.0] {
+            let mut a = DMatrix::from_fn(12, 12, |_, _| uniform());
+            a *= target / one_norm(&a);
+            let z = DVector::from_fn(12, |_, _| uniform());
+            expm.exp_into(&a, &mut matrix).expect("finite");
+            expm.apply(&a, &z, &mut applied).expect("finite");
+            let expected = &matrix * &z;
+            let scale = matrix.amax() * z.amax();
+            // Rounding of up to 2⁴ solves against s squarings: 1e-13 of the scale.
+            assert!(
+                (&applied - &expected).amax() <= 1e-13 * scale,
+                "norm {target}: {:e}",
+                (&applied - &expected).amax() / scale
+            );
+        }
+    }
+
+    #[test]
+    fn gemm_small_equals_nalgebra() {
+        let a = DMatrix::from_fn(5, 3, |i, j| (i * 3 + j) as f64 - 4.0);
+        let b = DMatrix::from_fn(3, 4, |i, j| 1.0 / (1.0 + i as f64 + j as f64));
+        let mut out = DMatrix::from_element(5, 4, 2.0);
+        gemm_small(&mut out, 1.5, &a, &b, 0.5);
+        let expected = &a * &b * 1.5 + DMatrix::from_element(5, 4, 1.0);
+        assert!((&out - &expected).amax() < 1e-14);
     }
 
     #[test]

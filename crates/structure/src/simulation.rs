@@ -24,7 +24,7 @@
 
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
 use crate::error::StructureError;
-use crate::expm::Expm;
+use crate::expm::{Expm, gemm_small};
 use crate::fault::{FaultKind, InjectedFault};
 use crate::modal::analyze;
 use crate::observer::{
@@ -423,7 +423,6 @@ struct MagnusWork {
     a2: DMatrix<f64>,
     commutator: DMatrix<f64>,
     omega: DMatrix<f64>,
-    propagator: DMatrix<f64>,
     expm: Expm,
     error: DVector<f64>,
     z: DVector<f64>,
@@ -440,7 +439,6 @@ impl MagnusWork {
             a2: matrix(),
             commutator: matrix(),
             omega: matrix(),
-            propagator: matrix(),
             expm: Expm::new(size),
             error: DVector::zeros(size),
             z: DVector::zeros(size),
@@ -468,8 +466,8 @@ fn magnus_step(
     plant.state_matrix(t + (0.5 - c) * h, &mut work.a1)?;
     plant.state_matrix(t + (0.5 + c) * h, &mut work.a2)?;
     let scale = 3f64.sqrt() / 12.0 * h * h;
-    work.commutator.gemm(scale, &work.a2, &work.a1, 0.0);
-    work.commutator.gemm(-scale, &work.a1, &work.a2, 1.0);
+    gemm_small(&mut work.commutator, scale, &work.a2, &work.a1, 0.0);
+    gemm_small(&mut work.commutator, -scale, &work.a1, &work.a2, 1.0);
     work.error.gemv(1.0, &work.commutator, &work.z, 0.0);
     let step = StepError {
         error: work.error.norm(),
@@ -492,12 +490,11 @@ fn magnus_step(
     work.omega
         .zip_zip_apply(&work.a1, &work.a2, |o, a1, a2| *o += 0.5 * h * (a1 + a2));
     work.expm
-        .exp_into(&work.omega, &mut work.propagator)
+        .apply(&work.omega, &work.z, &mut work.z_next)
         .ok_or_else(|| StructureError::Numerical {
             t_s: t,
             message: "fast integrator: the Padé denominator of exp(Ω) is singular".into(),
         })?;
-    work.z_next.gemv(1.0, &work.propagator, &work.z, 0.0);
     Ok((step, true))
 }
 
