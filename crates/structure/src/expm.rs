@@ -273,8 +273,8 @@ fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
 /// x ← (LU)⁻¹ P x with the factors of [`lu_in_place`].
 fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], x: &mut [f64]) {
     let n = lu.nrows();
-    for k in 0..n {
-        x.swap(k, pivots[k]);
+    for (k, &p) in pivots.iter().enumerate() {
+        x.swap(k, p);
     }
     for j in 0..n {
         let xj = x[j];
