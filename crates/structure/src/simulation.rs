@@ -671,6 +671,13 @@ impl Simulation<'_> {
         let temperature_x: Vec<f64> = (0..TEMPERATURE_POINTS)
             .map(|i| l * i as f64 / (TEMPERATURE_POINTS - 1) as f64)
             .collect();
+        // ΔTₛ at the observers' points, per station: the tables are read once, not per sample.
+        let station_delta_t: Vec<Vec<f64>> = self
+            .flight
+            .stations()
+            .iter()
+            .map(|s| temperature_x.iter().map(|x| s.delta_t_k(x / l)).collect())
+            .collect();
         let region_names: Vec<String> = self.flight.region_names().to_vec();
         observer
             .start(&RunContext {
@@ -906,9 +913,16 @@ impl Simulation<'_> {
                         .map(|j| response.z[n + j] * config.initial_amplitude)
                         .collect(),
                 );
-                let temperature: Vec<f64> = temperature_x
-                    .iter()
-                    .map(|x| self.flight.temperature_k(&f.thermal_weights, x / l))
+                // T(x) = T_ref + Σₛ wₛ ΔTₛ(x), as Flight::temperature_k sums it.
+                let temperature: Vec<f64> = (0..TEMPERATURE_POINTS)
+                    .map(|i| {
+                        trajectory::T_REF_K
+                            + f.thermal_weights
+                                .iter()
+                                .zip(&station_delta_t)
+                                .map(|(w, d)| w * d[i])
+                                .sum::<f64>()
+                    })
                     .collect();
                 observer
                     .response(&ResponseSample {
