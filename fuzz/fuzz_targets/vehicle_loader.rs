@@ -14,6 +14,6 @@ fuzz_target!(|data: &[u8]| {
     // Non-UTF-8 input never reaches the loaders (they take text): skip it.
     if let Ok(text) = std::str::from_utf8(data) {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        fuzz_checks::check_vehicle(&root, text);
+        let _loaded = fuzz_checks::check_vehicle(&root, text);
     }
 });

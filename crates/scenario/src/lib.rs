@@ -59,8 +59,15 @@ pub struct Scenario {
 impl Scenario {
     /// Read, parse and validate a scenario.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow::anyhow!("{}: cannot read scenario: {e}", path.display()))?;
+        let cannot_read = |e| anyhow::anyhow!("{}: cannot read scenario: {e}", path.display());
+        // Regular files only: a device (/dev/zero) would be read until memory runs out.
+        if !std::fs::metadata(path).map_err(cannot_read)?.is_file() {
+            bail!(
+                "{}: cannot read scenario: not a regular file; expected a scenario TOML file",
+                path.display()
+            );
+        }
+        let text = std::fs::read_to_string(path).map_err(cannot_read)?;
         Self::from_text(text, path)
     }
 
@@ -122,4 +129,25 @@ pub fn station_profiles(flight: &Flight) -> Vec<TemperatureProfile> {
         .iter()
         .map(TemperatureProfile::from_station)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scenario_path_that_is_not_a_regular_file_is_rejected() {
+        // Reading /dev/zero would never end (the fuzz targets found the same for the vehicle
+        // file and the thermal tables a scenario names).
+        for path in ["/dev/zero", "."] {
+            let err = Scenario::load(Path::new(path))
+                .err()
+                .expect(path)
+                .to_string();
+            assert!(
+                err.starts_with(&format!("{path}: cannot read scenario: not a regular file")),
+                "{err}"
+            );
+        }
+    }
 }

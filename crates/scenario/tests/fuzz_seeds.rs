@@ -1,7 +1,9 @@
-//! Replays the fuzz seeds: every file of `fuzz/corpus/<target>/` and `fuzz/regressions/<target>/`
-//! goes through the same check as the cargo-fuzz target (`fuzz_checks`, shared with
-//! `fuzz/fuzz_targets/`), so a stable `cargo test` keeps the fixed findings fixed without
-//! nightly or cargo-fuzz. A missing or empty seed directory fails (no vacuous pass).
+//! Replays the fuzz seeds: every file of `fuzz/seeds/<target>/` (named valid inputs),
+//! `fuzz/corpus/<target>/` (the minimised fuzzer corpus) and `fuzz/regressions/<target>/` (the
+//! inputs that failed once) goes through the same check as the cargo-fuzz target
+//! (`fuzz_checks`, shared with `fuzz/fuzz_targets/`), so a stable `cargo test` keeps the fixed
+//! findings fixed without nightly or cargo-fuzz. A missing or empty seed directory fails (no
+//! vacuous pass).
 
 mod fuzz_checks;
 
@@ -26,11 +28,13 @@ fn seed_files(dir: &Path) -> Vec<PathBuf> {
     files
 }
 
-/// Runs `check` on every seed of `target`; reports every failing file at once.
-fn replay(target: &str, check: fn(&Path, &str)) {
+/// Runs `check` on every seed of `target`; reports every failing file at once. The named
+/// seeds (`fuzz/seeds/`) are valid inputs, so each must also load: that keeps the deeper checks
+/// (model, matrices, flight states) replayed, not only the rejections.
+fn replay(target: &str, check: fn(&Path, &str) -> bool) {
     let root = root();
     let mut failures = Vec::new();
-    let mut count = 0;
+    let (mut count, mut loaded) = (0, 0);
     for kind in ["seeds", "corpus", "regressions"] {
         for file in seed_files(&root.join("fuzz").join(kind).join(target)) {
             let bytes = std::fs::read(&file)
@@ -40,13 +44,20 @@ fn replay(target: &str, check: fn(&Path, &str)) {
             let Ok(text) = std::str::from_utf8(&bytes) else {
                 continue;
             };
-            if let Err(panic) = catch_unwind(AssertUnwindSafe(|| check(&root, text))) {
-                let message = panic
-                    .downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| panic.downcast_ref::<&str>().map(|s| (*s).to_string()))
-                    .unwrap_or_default();
-                failures.push(format!("{}: {message}", file.display()));
+            match catch_unwind(AssertUnwindSafe(|| check(&root, text))) {
+                Ok(true) => loaded += 1,
+                Ok(false) if kind == "seeds" => {
+                    failures.push(format!("{}: a named seed must load", file.display()));
+                }
+                Ok(false) => {}
+                Err(panic) => {
+                    let message = panic
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| panic.downcast_ref::<&str>().map(|s| (*s).to_string()))
+                        .unwrap_or_default();
+                    failures.push(format!("{}: {message}", file.display()));
+                }
             }
         }
     }
@@ -56,7 +67,7 @@ fn replay(target: &str, check: fn(&Path, &str)) {
         failures.len(),
         failures.join("\n")
     );
-    eprintln!("{target}: {count} seeds replayed");
+    eprintln!("{target}: {count} seeds replayed, {loaded} loaded");
 }
 
 #[test]

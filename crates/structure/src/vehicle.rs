@@ -238,29 +238,79 @@ impl Segment {
     }
 }
 
-fn check_positive(file: &Path, key: &str, value: f64) -> Result<(), StructureError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
+/// Range of the segment lengths and outer section dimensions of a vehicle file (m). Wide
+/// enough for any vehicle, narrow enough that M, C and K stay finite (and no area rounds to 0).
+pub const LENGTH_RANGE_M: [f64; 2] = [1e-6, 1e4];
+
+/// Thinnest wall, as a fraction of the smallest outer dimension of its section: a thinner one
+/// would lose A and I to rounding (A = outer − inner area).
+pub const MIN_WALL_FRACTION: f64 = 1e-6;
+
+/// Largest Young's modulus E₀ (Pa); stiffer than any material (diamond: 1.2e12 Pa).
+pub const MAX_YOUNGS_MODULUS_PA: f64 = 1e13;
+
+/// Largest density ρ* (kg/m³); denser than any material (osmium: 2.26e4 kg/m³).
+pub const MAX_DENSITY_KG_M3: f64 = 1e5;
+
+/// Largest initial fuel per length of a fuel region (kg/m).
+pub const MAX_FUEL_KG_M: f64 = 1e6;
+
+/// A range bound as people write it: 0.4, 10000, 1e-6, 1e13.
+fn bound(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e5).contains(&x.abs()) {
+        format!("{x}")
     } else {
-        Err(StructureError::invalid(
-            file,
-            key,
-            value,
-            "must be a finite number > 0",
-        ))
+        format!("{x:e}")
     }
 }
 
+/// `value` finite, > 0 (`min` = None) or ≥ `min`, and ≤ `max`; the message gives the range.
+fn check_range(
+    file: &Path,
+    key: &str,
+    value: f64,
+    min: Option<f64>,
+    max: f64,
+    unit: &str,
+) -> Result<(), StructureError> {
+    let low_ok = match min {
+        Some(min) => value >= min,
+        None => value > 0.0,
+    };
+    if value.is_finite() && low_ok && value <= max {
+        return Ok(());
+    }
+    let range = match min {
+        Some(0.0) => format!(">= 0, at most {} {unit}", bound(max)),
+        Some(min) => format!("> 0, from {} to {} {unit}", bound(min), bound(max)),
+        None => format!("> 0, at most {} {unit}", bound(max)),
+    };
+    Err(StructureError::invalid(
+        file,
+        key,
+        value,
+        format!("must be a finite number {range}"),
+    ))
+}
+
+fn check_length(file: &Path, key: &str, value: f64) -> Result<(), StructureError> {
+    let [min, max] = LENGTH_RANGE_M;
+    check_range(file, key, value, Some(min), max, "m")
+}
+
 fn check_wall(file: &Path, key: &str, wall: f64, smallest_side: f64) -> Result<(), StructureError> {
-    check_positive(file, key, wall)?;
-    if wall > 0.5 * smallest_side {
+    let (min, max) = (MIN_WALL_FRACTION * smallest_side, 0.5 * smallest_side);
+    if !(wall.is_finite() && wall >= min && wall <= max) {
         return Err(StructureError::invalid(
             file,
             key,
             wall,
             format!(
-                "must be in (0, {}] m: at most half the smallest outer dimension",
-                0.5 * smallest_side
+                "must be in [{}, {}] m: at least {} of and at most half the smallest outer \
+                 dimension",
+                bound(min),
+                bound(max),
+                bound(MIN_WALL_FRACTION)
             ),
         ));
     }
@@ -268,12 +318,22 @@ fn check_wall(file: &Path, key: &str, wall: f64, smallest_side: f64) -> Result<(
 }
 
 fn check_material(file: &Path, key: &str, m: &MaterialConfig) -> Result<(), StructureError> {
-    check_positive(
+    check_range(
         file,
         &format!("{key}.youngs_modulus_pa"),
         m.youngs_modulus_pa,
+        None,
+        MAX_YOUNGS_MODULUS_PA,
+        "Pa",
     )?;
-    check_positive(file, &format!("{key}.density_kg_m3"), m.density_kg_m3)?;
+    check_range(
+        file,
+        &format!("{key}.density_kg_m3"),
+        m.density_kg_m3,
+        None,
+        MAX_DENSITY_KG_M3,
+        "kg/m³",
+    )?;
     let alpha = m.thermoelastic_coefficient_1_k;
     if !alpha.is_finite() || alpha.abs() >= 1e-2 {
         return Err(StructureError::invalid(
@@ -289,10 +349,19 @@ fn check_material(file: &Path, key: &str, m: &MaterialConfig) -> Result<(), Stru
 impl Vehicle {
     /// Read and validate a vehicle file.
     pub fn from_file(path: &Path) -> Result<Self, StructureError> {
-        let text = std::fs::read_to_string(path).map_err(|cause| StructureError::Io {
+        let io = |cause| StructureError::Io {
             file: path.to_path_buf(),
             cause,
-        })?;
+        };
+        // Regular files only: a device (/dev/zero) would be read until memory runs out, a FIFO
+        // would block.
+        if !std::fs::metadata(path).map_err(io)?.is_file() {
+            return Err(io(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a regular file; expected a vehicle TOML file",
+            )));
+        }
+        let text = std::fs::read_to_string(path).map_err(io)?;
         Self::from_toml_str(&text, path)
     }
 
@@ -321,7 +390,7 @@ impl Vehicle {
         let mut geometries: Vec<Option<Geometry>> = Vec::new();
         for (k, seg) in config.segment.iter().enumerate() {
             let key = format!("segment[{k}]");
-            check_positive(file, &format!("{key}.length_m"), seg.length_m)?;
+            check_length(file, &format!("{key}.length_m"), seg.length_m)?;
             if let Some(m) = &seg.material {
                 check_material(file, &format!("{key}.material"), m)?;
             }
@@ -339,7 +408,7 @@ impl Vehicle {
                     outer_diameter_m,
                     wall_m,
                 } => {
-                    check_positive(file, &format!("{skey}.outer_diameter_m"), outer_diameter_m)?;
+                    check_length(file, &format!("{skey}.outer_diameter_m"), outer_diameter_m)?;
                     check_wall(file, &format!("{skey}.wall_m"), wall_m, outer_diameter_m)?;
                     let (area_m2, second_moment_m4) = circular_tube(outer_diameter_m, wall_m);
                     Some(Geometry::Constant {
@@ -352,8 +421,8 @@ impl Vehicle {
                     height_m,
                     wall_m,
                 } => {
-                    check_positive(file, &format!("{skey}.width_m"), width_m)?;
-                    check_positive(file, &format!("{skey}.height_m"), height_m)?;
+                    check_length(file, &format!("{skey}.width_m"), width_m)?;
+                    check_length(file, &format!("{skey}.height_m"), height_m)?;
                     check_wall(
                         file,
                         &format!("{skey}.wall_m"),
@@ -367,7 +436,7 @@ impl Vehicle {
                     })
                 }
                 SectionConfig::SquareTube { side_m, wall_m } => {
-                    check_positive(file, &format!("{skey}.side_m"), side_m)?;
+                    check_length(file, &format!("{skey}.side_m"), side_m)?;
                     check_wall(file, &format!("{skey}.wall_m"), wall_m, side_m)?;
                     let (area_m2, second_moment_m4) = rectangular_tube(side_m, side_m, wall_m);
                     Some(Geometry::Constant {
@@ -381,9 +450,9 @@ impl Vehicle {
                     height_end_m,
                     wall_m,
                 } => {
-                    check_positive(file, &format!("{skey}.width_m"), width_m)?;
-                    check_positive(file, &format!("{skey}.height_start_m"), height_start_m)?;
-                    check_positive(file, &format!("{skey}.height_end_m"), height_end_m)?;
+                    check_length(file, &format!("{skey}.width_m"), width_m)?;
+                    check_length(file, &format!("{skey}.height_start_m"), height_start_m)?;
+                    check_length(file, &format!("{skey}.height_end_m"), height_end_m)?;
                     let smallest = width_m.min(height_start_m).min(height_end_m);
                     check_wall(file, &format!("{skey}.wall_m"), wall_m, smallest)?;
                     Some(Geometry::TaperedBox {
@@ -438,14 +507,14 @@ impl Vehicle {
         let mut fuel_regions = Vec::with_capacity(config.fuel.len());
         for (k, fuel) in config.fuel.iter().enumerate() {
             let key = format!("fuel[{k}]");
-            if !(fuel.initial_kg_m.is_finite() && fuel.initial_kg_m >= 0.0) {
-                return Err(StructureError::invalid(
-                    file,
-                    format!("{key}.initial_kg_m"),
-                    fuel.initial_kg_m,
-                    "must be a finite number >= 0 kg/m",
-                ));
-            }
+            check_range(
+                file,
+                &format!("{key}.initial_kg_m"),
+                fuel.initial_kg_m,
+                Some(0.0),
+                MAX_FUEL_KG_M,
+                "kg/m",
+            )?;
             if config.fuel[..k].iter().any(|f| f.name == fuel.name) {
                 return Err(StructureError::invalid(
                     file,
@@ -586,5 +655,77 @@ mod tests {
             .expect_err("unknown key")
             .to_string();
         assert!(err.contains("v.toml") && err.contains("thickness"), "{err}");
+    }
+
+    #[test]
+    fn a_vehicle_file_that_is_not_a_regular_file_is_rejected() {
+        // Found with the `scenario_loader` fuzz target's check
+        // (fuzz/regressions/scenario_loader/vehicle-file-dev-zero.toml): `file = "/dev/zero"`
+        // was read until memory ran out.
+        for path in ["/dev/zero", "."] {
+            let err = Vehicle::from_file(Path::new(path))
+                .expect_err(path)
+                .to_string();
+            assert!(
+                err.starts_with(&format!("{path}: cannot read: not a regular file")),
+                "{err}"
+            );
+        }
+    }
+
+    #[test]
+    fn values_whose_matrices_would_not_be_finite_are_rejected_with_the_range() {
+        // Found with the `vehicle_loader` fuzz target's check (fuzz/regressions/vehicle_loader/):
+        // each loaded, and gave NaN sections or non-finite M, C, K.
+        let good = include_str!("../../../assets/vehicles/x51a.toml");
+        let cases = [
+            (
+                "youngs_modulus_pa = 100e9",
+                "youngs_modulus_pa = 1e300",
+                "material.youngs_modulus_pa",
+                "> 0, at most 1e13 Pa",
+            ),
+            (
+                "density_kg_m3 = 600.0",
+                "density_kg_m3 = 1e306",
+                "material.density_kg_m3",
+                "> 0, at most 1e5 kg/m³",
+            ),
+            (
+                "length_m = 2.0",
+                "length_m = 1e300",
+                "segment[0].length_m",
+                "> 0, from 1e-6 to 10000 m",
+            ),
+            (
+                "outer_diameter_m = 0.8",
+                "outer_diameter_m = 1e100",
+                "segment[0].section.outer_diameter_m",
+                "> 0, from 1e-6 to 10000 m",
+            ),
+            (
+                "side_m = 0.8, wall_m = 0.05",
+                "side_m = 0.8, wall_m = 1e-300",
+                "segment[2].section.wall_m",
+                "[8e-7, 0.4] m",
+            ),
+            (
+                "initial_kg_m = 250.8",
+                "initial_kg_m = 1e306",
+                "fuel[0].initial_kg_m",
+                ">= 0, at most 1e6 kg/m",
+            ),
+        ];
+        for (from, to, key, range) in cases {
+            assert!(good.contains(from), "fixture lost {from}");
+            let text = good.replacen(from, to, 1);
+            let err = Vehicle::from_toml_str(&text, Path::new("v.toml"))
+                .expect_err(to)
+                .to_string();
+            assert!(
+                err.contains("v.toml") && err.contains(key) && err.contains(range),
+                "{err}"
+            );
+        }
     }
 }

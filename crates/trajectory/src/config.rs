@@ -13,6 +13,22 @@ use crate::TrajectoryError;
 /// Speed of sound of the constant model: 340 m/s, the value that reproduces the paper's Ma 5.4.
 pub const DEFAULT_SPEED_OF_SOUND_M_S: f64 = 340.0;
 
+/// Largest `initial_speed_m_s` (m/s): 100 km/s, far beyond any flight of this model.
+pub const MAX_INITIAL_SPEED_M_S: f64 = 1e5;
+
+/// Largest |acceleration| of `accel_m_s2`, `schedule` and `accel_table` (m/s²): 10⁴ g. With
+/// [`MAX_INITIAL_SPEED_M_S`] and a flight of at most [`crate::MAX_FLIGHT_S`], v and v² stay
+/// finite (and so do the structure's matrices, which scale with them).
+pub const MAX_ACCEL_M_S2: f64 = 1e5;
+
+/// Range of `speed_of_sound_m_s` of the constant model (m/s); keeps Mach finite.
+pub const SPEED_OF_SOUND_RANGE_M_S: [f64; 2] = [1.0, 1e4];
+
+/// Shortest thermal lag `thermal.time_constant_s` other than 0 (s). The lag is integrated
+/// explicitly, at about one step per τ/3 of flight, so a shorter τ would stall the flight
+/// (τ = 1e-9 s: ~10⁹ steps per second of flight); τ = 0 means no lag.
+pub const MIN_TIME_CONSTANT_S: f64 = 1e-3;
+
 /// The `[flight]` table of a scenario file.
 ///
 /// Exactly one of `accel_m_s2`, `schedule`, `accel_table`; at most one of `altitude_m`,

@@ -6,7 +6,10 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::config::{DEFAULT_SPEED_OF_SOUND_M_S, FlightConfig, SpeedOfSoundModel, ThermalMode};
+use crate::config::{
+    DEFAULT_SPEED_OF_SOUND_M_S, FlightConfig, MAX_ACCEL_M_S2, MAX_INITIAL_SPEED_M_S,
+    MIN_TIME_CONSTANT_S, SPEED_OF_SOUND_RANGE_M_S, SpeedOfSoundModel, ThermalMode,
+};
 use crate::integrator::{FlightIntegrator, hermite};
 use crate::model::{AccelProfile, AltitudeProfile, Model, RegionBurn, SoundModel};
 use crate::thermal::{T_REF_K, ThermalStation};
@@ -133,6 +136,33 @@ impl Check<'_> {
         }
     }
 
+    /// A finite value in [lo, hi] (the range in the message).
+    fn within(
+        &self,
+        key: &str,
+        v: f64,
+        lo: f64,
+        hi: f64,
+        unit: &str,
+    ) -> Result<f64, TrajectoryError> {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.invalid(
+                key,
+                v,
+                format!("a finite value in [{lo}, {hi}] {unit}")
+                    .trim_end()
+                    .to_string(),
+            ))
+        }
+    }
+
+    /// An acceleration: finite, |a| ≤ [`MAX_ACCEL_M_S2`].
+    fn accel(&self, key: &str, a: f64) -> Result<f64, TrajectoryError> {
+        self.within(key, a, -MAX_ACCEL_M_S2, MAX_ACCEL_M_S2, "m/s²")
+    }
+
     /// A strictly increasing list of finite times.
     fn increasing_times(&self, key: &str, ts: &[f64]) -> Result<(), TrajectoryError> {
         for (i, &t) in ts.iter().enumerate() {
@@ -166,8 +196,13 @@ impl Flight {
         source: &Path,
     ) -> Result<Flight, TrajectoryError> {
         let check = Check { source };
-        let initial_speed_m_s =
-            check.non_negative("flight.initial_speed_m_s", cfg.initial_speed_m_s, "m/s")?;
+        let initial_speed_m_s = check.within(
+            "flight.initial_speed_m_s",
+            cfg.initial_speed_m_s,
+            0.0,
+            MAX_INITIAL_SPEED_M_S,
+            "m/s",
+        )?;
         let accel = build_accel(&check, cfg)?;
         let (altitude, sound) = build_atmosphere(&check, cfg)?;
 
@@ -264,10 +299,17 @@ impl Flight {
         let (t_end_s, end_mach) = match (end.mach, end.duration_s) {
             (Some(mach), None) => {
                 let mach = check.positive("flight.end.mach", mach, "")?;
-                (find_end_mach(&check, &model, mach)?, Some(mach))
+                // Mach depends on v and the altitude only: the pre-pass leaves the thermal
+                // stations out, whose lag would set its step (cost ∝ flight time / τ).
+                let motion = Arc::new(Model {
+                    stations: Vec::new(),
+                    station_mach: Vec::new(),
+                    ..Model::clone(&model)
+                });
+                (find_end_mach(&check, &motion, mach)?, Some(mach))
             }
             (None, Some(duration)) => (
-                check.non_negative("flight.end.duration_s", duration, "s")?,
+                check.within("flight.end.duration_s", duration, 0.0, MAX_FLIGHT_S, "s")?,
                 None,
             ),
             (m, d) => {
@@ -394,9 +436,7 @@ impl Flight {
 
 fn build_accel(check: &Check, cfg: &FlightConfig) -> Result<AccelProfile, TrajectoryError> {
     match (cfg.accel_m_s2, &cfg.schedule, &cfg.accel_table) {
-        (Some(a), None, None) => Ok(AccelProfile::Constant(
-            check.finite("flight.accel_m_s2", a)?,
-        )),
+        (Some(a), None, None) => Ok(AccelProfile::Constant(check.accel("flight.accel_m_s2", a)?)),
         (None, Some(segments), None) => {
             if segments.is_empty() {
                 return Err(check.invalid(
@@ -408,7 +448,7 @@ fn build_accel(check: &Check, cfg: &FlightConfig) -> Result<AccelProfile, Trajec
             let until_s: Vec<f64> = segments.iter().map(|s| s.until_s).collect();
             for (i, seg) in segments.iter().enumerate() {
                 let key = format!("flight.schedule[{i}]");
-                check.finite(&format!("{key}.accel_m_s2"), seg.accel_m_s2)?;
+                check.accel(&format!("{key}.accel_m_s2"), seg.accel_m_s2)?;
                 let previous = if i == 0 { 0.0 } else { until_s[i - 1] };
                 if !(seg.until_s.is_finite() && seg.until_s > previous) {
                     return Err(check.invalid(
@@ -445,7 +485,7 @@ fn build_accel(check: &Check, cfg: &FlightConfig) -> Result<AccelProfile, Trajec
             }
             check.increasing_times(&format!("{key}.t_s"), &table.t_s)?;
             for (i, &a) in table.accel_m_s2.iter().enumerate() {
-                check.finite(&format!("{key}.accel_m_s2[{i}]"), a)?;
+                check.accel(&format!("{key}.accel_m_s2[{i}]"), a)?;
             }
             Ok(AccelProfile::Table {
                 t_s: table.t_s.clone(),
@@ -524,9 +564,11 @@ fn build_atmosphere(
         }
     };
     let sound = match (cfg.speed_of_sound, cfg.speed_of_sound_m_s) {
-        (SpeedOfSoundModel::Constant, a) => SoundModel::Constant(check.positive(
+        (SpeedOfSoundModel::Constant, a) => SoundModel::Constant(check.within(
             "flight.speed_of_sound_m_s",
             a.unwrap_or(DEFAULT_SPEED_OF_SOUND_M_S),
+            SPEED_OF_SOUND_RANGE_M_S[0],
+            SPEED_OF_SOUND_RANGE_M_S[1],
             "m/s",
         )?),
         (SpeedOfSoundModel::Us76, None) => SoundModel::Us76,
@@ -549,11 +591,17 @@ fn build_thermal(
     let Some(thermal) = &cfg.thermal else {
         return Ok((Vec::new(), 0.0));
     };
-    let tau = check.non_negative(
-        "flight.thermal.time_constant_s",
-        thermal.time_constant_s,
-        "s",
-    )?;
+    let tau = thermal.time_constant_s;
+    if !(tau == 0.0 || (tau.is_finite() && tau >= MIN_TIME_CONSTANT_S)) {
+        return Err(check.invalid(
+            "flight.thermal.time_constant_s",
+            tau,
+            format!(
+                "0 (no lag) or a finite lag ≥ {MIN_TIME_CONSTANT_S} s (a shorter one is too stiff \
+                 for the flight integrator; use 0)"
+            ),
+        ));
+    }
     if thermal.mode == ThermalMode::Off {
         return Ok((Vec::new(), tau));
     }
@@ -582,12 +630,21 @@ fn build_thermal(
         } else {
             base_dir.join(&station.file)
         };
-        let text = std::fs::read_to_string(&path).map_err(|cause| TrajectoryError::TableRead {
+        let read_error = |cause| TrajectoryError::TableRead {
             scenario: check.source.to_path_buf(),
             key: format!("{key}.file"),
             file: path.clone(),
             cause,
-        })?;
+        };
+        // Regular files only: a device (/dev/zero) would be read until memory runs out, a FIFO
+        // would block.
+        if !std::fs::metadata(&path).map_err(read_error)?.is_file() {
+            return Err(read_error(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a regular file; expected a CSV table",
+            )));
+        }
+        let text = std::fs::read_to_string(&path).map_err(read_error)?;
         stations.push(ThermalStation::from_csv_text(mach, &path, &text)?);
     }
     Ok((stations, tau))
@@ -642,5 +699,128 @@ fn find_end_mach(check: &Check, model: &Arc<Model>, mach: f64) -> Result<f64, Tr
         }
         let t_last = last.t;
         integrator.forget_before(t_last);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::{Duration, Instant};
+
+    const SOURCE: &str = "s.toml";
+
+    fn flight(text: &str) -> Result<Flight, TrajectoryError> {
+        let source = Path::new(SOURCE);
+        let cfg = FlightConfig::from_toml_document(text, source)?;
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        Flight::new(&cfg, &[("ab".into(), 250.8)], &root, source)
+    }
+
+    const TABLES: &str = "[flight.thermal]\nmode = \"tables\"\nstations = [ { mach = 2.0, file = \"assets/thermal/ma2.csv\" }, { mach = 4.0, file = \"assets/thermal/ma4.csv\" } ]\n";
+
+    #[test]
+    fn values_that_would_overflow_the_flight_are_rejected_with_the_range() {
+        // Found with the `scenario_loader` fuzz target's check (fuzz/regressions/scenario_loader/):
+        // each loaded, then failed in the integrator or gave non-finite M, C, K at t = 0.
+        for (flight_lines, key, range) in [
+            (
+                "initial_speed_m_s = 1e300\naccel_m_s2 = 0.0\nend = { duration_s = 1.0 }",
+                "flight.initial_speed_m_s",
+                "[0, 100000] m/s",
+            ),
+            (
+                "accel_m_s2 = 1e300\nend = { duration_s = 1.0 }",
+                "flight.accel_m_s2",
+                "[-100000, 100000] m/s²",
+            ),
+            (
+                "schedule = [ { until_s = 1.0, accel_m_s2 = -2e5 } ]\nend = { duration_s = 1.0 }",
+                "flight.schedule[0].accel_m_s2",
+                "[-100000, 100000] m/s²",
+            ),
+            (
+                "accel_table = { t_s = [0.0, 1.0], accel_m_s2 = [0.0, 1e6] }\nend = { duration_s = 1.0 }",
+                "flight.accel_table.accel_m_s2[1]",
+                "[-100000, 100000] m/s²",
+            ),
+            (
+                "accel_m_s2 = 1.0\nspeed_of_sound_m_s = 1e-300\nend = { duration_s = 1.0 }",
+                "flight.speed_of_sound_m_s",
+                "[1, 10000] m/s",
+            ),
+            (
+                "accel_m_s2 = 1.0\nend = { duration_s = 1e300 }",
+                "flight.end.duration_s",
+                "[0, 100000] s",
+            ),
+        ] {
+            let text = format!("[flight]\n{flight_lines}\n");
+            let msg = flight(&text).expect_err(&text).to_string();
+            assert!(
+                msg.contains(SOURCE) && msg.contains(key) && msg.contains(range),
+                "{msg}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_table_that_is_not_a_regular_file_is_rejected() {
+        // Found with the `scenario_loader` fuzz target's check
+        // (fuzz/regressions/scenario_loader/thermal-table-dev-zero.toml): a station
+        // `file = "/dev/zero"` was read until memory ran out.
+        let text = "[flight]\naccel_m_s2 = 1.0\nend = { duration_s = 1.0 }\n[flight.thermal]\nmode = \"tables\"\nstations = [ { mach = 2.0, file = \"/dev/zero\" } ]\n";
+        let msg = flight(text).expect_err("a device").to_string();
+        assert!(
+            msg.contains(SOURCE)
+                && msg.contains("flight.thermal.stations[0].file")
+                && msg.contains("/dev/zero")
+                && msg.contains("not a regular file"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn a_lag_too_short_to_integrate_is_rejected() {
+        // Found by the `scenario_loader` fuzz target: τ = 1e-9 s made the explicit integrator
+        // take ~10⁹ steps per second of flight (a hang).
+        for tau in ["1e-9", "-1.0", "inf"] {
+            let text = format!(
+                "[flight]\naccel_m_s2 = 200.0\nend = {{ duration_s = 1.0 }}\n{TABLES}time_constant_s = {tau}\n"
+            );
+            let msg = flight(&text).expect_err(tau).to_string();
+            assert!(
+                msg.contains("flight.thermal.time_constant_s") && msg.contains("≥ 0.001 s"),
+                "{msg}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_end_mach_search_does_not_integrate_the_thermal_lag() {
+        // With the shortest lag, a search over the whole MAX_FLIGHT_S (an end Mach never
+        // reached) took 47 s (release build) with the lag in its ODE; without it,
+        // it costs what the flight without heating costs.
+        let text = format!(
+            "[flight]\naccel_m_s2 = 0.01\nend = {{ mach = 6.0 }}\n{TABLES}time_constant_s = 0.001\n"
+        );
+        let start = Instant::now();
+        let msg = flight(&text)
+            .expect_err("Mach 6 needs 204000 s")
+            .to_string();
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "{:?}",
+            start.elapsed()
+        );
+        assert!(msg.contains("not within 100000 s"), "{msg}");
+        // Reached: the same end time as without heating.
+        let text = format!(
+            "[flight]\naccel_m_s2 = 10.2\nend = {{ mach = 6.0 }}\n{TABLES}time_constant_s = 0.001\n"
+        );
+        let f = flight(&text).expect("valid flight");
+        let unheated =
+            flight("[flight]\naccel_m_s2 = 10.2\nend = { mach = 6.0 }\n").expect("valid flight");
+        assert_eq!(f.t_end_s(), unheated.t_end_s());
+        assert!((f.t_end_s() - 200.0).abs() < 1e-9, "{}", f.t_end_s());
     }
 }

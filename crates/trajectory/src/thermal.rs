@@ -12,6 +12,10 @@ use crate::TrajectoryError;
 /// Reference temperature T_ref (K) at which E = E₀.
 pub const T_REF_K: f64 = 293.15;
 
+/// Highest wall temperature a thermal table may hold (K): far above any material's melting
+/// point, and low enough that ΔT·α_E and the means of the tables stay finite.
+pub const MAX_TABLE_TEMPERATURE_K: f64 = 10_000.0;
+
 /// Header row of a thermal table.
 pub const CSV_HEADER: &str = "x_over_l,t_windward_k,t_leeward_k";
 
@@ -103,7 +107,7 @@ impl ThermalStation {
 
     /// Reads and checks a table: `#` comment lines and blank lines, then [`CSV_HEADER`], then
     /// rows `x_over_l,t_windward_k,t_leeward_k`; x/l from 0 to 1 strictly increasing,
-    /// temperatures finite and > 0 K, at least two rows.
+    /// temperatures in (0, [`MAX_TABLE_TEMPERATURE_K`]] K, at least two rows.
     pub fn from_csv_text(
         mach: f64,
         source: &Path,
@@ -187,11 +191,11 @@ impl ThermalStation {
                 _ => {}
             }
             for (t, column) in [(t_windward, "t_windward_k"), (t_leeward, "t_leeward_k")] {
-                if t <= 0.0 {
+                if !(t > 0.0 && t <= MAX_TABLE_TEMPERATURE_K) {
                     return Err(row_error(
                         line,
                         format!("{column} = {t}"),
-                        "an absolute temperature > 0 K",
+                        &format!("an absolute temperature in (0, {MAX_TABLE_TEMPERATURE_K}] K"),
                     ));
                 }
             }
@@ -285,6 +289,30 @@ mod tests {
         // At the aft end s = 8 m: (81)^(-1/8) = 3^(-1/2).
         let (w, _) = reconstructed_profile(880.0, 0.0);
         assert!((w - 880.0 / 3f64.sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn temperatures_beyond_the_table_range_are_rejected_by_row_and_column() {
+        // Found by the `thermal_csv` fuzz target (fuzz/regressions/thermal_csv/huge-temperature):
+        // finite temperatures whose mean overflows made ΔT infinite or NaN.
+        for (row, column) in [
+            ("0,1e308,1e308", "t_windward_k = 100000000"),
+            ("0,300,10000.5", "t_leeward_k = 10000.5"),
+        ] {
+            let text = format!("{CSV_HEADER}\n{row}\n1,300,300\n");
+            let err = ThermalStation::from_csv_text(2.0, Path::new("t.csv"), &text)
+                .expect_err(row)
+                .to_string();
+            assert!(
+                err.contains("t.csv, line 2")
+                    && err.contains(column)
+                    && err.contains("(0, 10000] K"),
+                "{err}"
+            );
+        }
+        let edge = format!("{CSV_HEADER}\n0,10000,1e-3\n1,300,300\n");
+        let st = ThermalStation::from_csv_text(2.0, Path::new("t.csv"), &edge).expect("in range");
+        assert!(st.delta_t_k(0.0).is_finite());
     }
 
     #[test]

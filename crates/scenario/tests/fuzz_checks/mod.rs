@@ -8,7 +8,8 @@
 //! and never panics, hangs or allocates absurdly. When the input loads, one cheap step
 //! deeper: a small structural model is built and M, C, K are assembled at t = 0 (and at a
 //! later flight time), and every number must be finite. Each check panics on a violation
-//! (that is what the fuzzer reports); it returns normally on `Ok` and on a clean `Err`.
+//! (that is what the fuzzer reports); it returns whether the input loaded (`true`: the deeper
+//! checks ran) or was rejected with a clean `Err` (`false`).
 
 use std::path::{Path, PathBuf};
 
@@ -86,13 +87,13 @@ fn assemble_and_analyze(model: &StructuralModel, load: &LoadState, what: &str) {
 
 /// A scenario (`[vehicle]`, `[flight]`, `[model]`, `[analysis]`) loaded as
 /// `<root>/scenarios/fuzz-input.toml`.
-pub fn check_scenario(root: &Path, text: &str) {
+pub fn check_scenario(root: &Path, text: &str) -> bool {
     let path = scenario_path(root);
     let scenario = match Scenario::from_text(text.to_owned(), &path) {
         Ok(scenario) => scenario,
         Err(e) => {
             assert_names_file(&format!("{e:#}"), SCENARIO_FILE);
-            return;
+            return false;
         }
     };
     let modes = scenario.file.analysis.modes.min(MODES);
@@ -122,16 +123,17 @@ pub fn check_scenario(root: &Path, text: &str) {
             assert!(profile.delta_t_k(x).is_finite(), "ΔT({x}) of {profile:?}");
         }
     }
+    true
 }
 
 /// A vehicle file loaded as `<root>/assets/vehicles/fuzz-input-vehicle.toml`.
-pub fn check_vehicle(root: &Path, text: &str) {
+pub fn check_vehicle(root: &Path, text: &str) -> bool {
     let path = root.join("assets/vehicles").join(VEHICLE_FILE);
     let vehicle = match Vehicle::from_toml_str(text, &path) {
         Ok(vehicle) => vehicle,
         Err(e) => {
             assert_names_file(&e.to_string(), VEHICLE_FILE);
-            return;
+            return false;
         }
     };
     let l = vehicle.length_m();
@@ -171,17 +173,18 @@ pub fn check_vehicle(root: &Path, text: &str) {
             );
         }
     }
+    true
 }
 
 /// A thermal table (`x_over_l,t_windward_k,t_leeward_k`) loaded as
 /// `<root>/assets/thermal/fuzz-input.csv` for a Mach 2 station.
-pub fn check_thermal_csv(root: &Path, text: &str) {
+pub fn check_thermal_csv(root: &Path, text: &str) -> bool {
     let path = root.join("assets/thermal").join(CSV_FILE);
     let station = match ThermalStation::from_csv_text(2.0, &path, text) {
         Ok(station) => station,
         Err(e) => {
             assert_names_file(&e.to_string(), CSV_FILE);
-            return;
+            return false;
         }
     };
     let rows = station.x_over_l.len();
@@ -208,4 +211,5 @@ pub fn check_thermal_csv(root: &Path, text: &str) {
         };
         assemble_and_analyze(&model, &load, "x51a heated by the table");
     }
+    true
 }
