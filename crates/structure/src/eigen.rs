@@ -542,13 +542,7 @@ mod tests {
     /// same eigenvalues to 1e-11‖A‖, and residuals ‖Av − λv‖ ≤ 1e-12‖A‖.
     #[test]
     fn agrees_with_faer_on_random_matrices() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut uniform = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut uniform = crate::test_support::uniform(0x9e37_79b9_7f4a_7c15u64);
         for n in 1..=14 {
             for _ in 0..20 {
                 let a = DMatrix::from_fn(n, n, |_, _| uniform());

@@ -349,13 +349,7 @@ mod tests {
     /// 2009, an independent implementation): agreement to 1e-12 relative.
     #[test]
     fn agrees_with_nalgebra() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut uniform = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut uniform = crate::test_support::uniform(0x2545_f491_4f6c_dd1du64);
         let mut expm = Expm::new(12);
         let mut out = DMatrix::zeros(12, 12);
         for target in [1e-3, 1e-2, 0.2, 0.9, 2.0, 5.0, 12.0, 40.0] {
@@ -376,13 +370,7 @@ mod tests {
     /// branch, 1–3 squarings and the squared-matrix path beyond 4 (norm 200: s = 6).
     #[test]
     fn apply_equals_matrix_times_vector() {
-        let mut state = 0x1234_5678_9abc_def1u64;
-        let mut uniform = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut uniform = crate::test_support::uniform(0x1234_5678_9abc_def1u64);
         let mut expm = Expm::new(12);
         let (mut matrix, mut applied) = (DMatrix::zeros(12, 12), DVector::zeros(12));
         for target in [1e-3, 0.2, 2.0, 5.0, 12.0, 40.0, 200.0] {

@@ -41,3 +41,16 @@ pub use fault::{FaultKind, InjectedFault};
 pub use modal::{FrozenModes, ModeKind, StateMode, UndampedMode, analyze};
 pub use model::{ModelConfig, ModelSwitches, Preset};
 pub use vehicle::Vehicle;
+
+#[cfg(test)]
+mod test_support {
+    /// Reproducible uniform numbers in [−1, 1) (xorshift64) for the unit tests' random matrices.
+    pub fn uniform(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+}
