@@ -10,10 +10,10 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use structure::InjectedFault;
 use structure::observer::{
     Fanout, FlightEvent, FlightObserver, ObserverError, ResponseSample, RunContext,
 };
-use structure::InjectedFault;
 use structure::simulation::{AnalysisConfig, IntegratorKind, RunStatus, RunSummary, Simulation};
 
 /// A progress bar on a terminal, advanced by response samples.

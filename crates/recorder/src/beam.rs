@@ -85,12 +85,19 @@ impl BeamGrid {
     /// Drawn points (x, 0, z) of a normalised line at vertical offset `slot` (0 = deflection,
     /// k = mode k).
     pub(crate) fn drawn_points(&self, y: &[f64], slot: usize) -> impl Iterator<Item = [f32; 3]> {
-        let scale = DRAWN_AMPLITUDE_PER_LENGTH * self.length_m;
-        let offset = -(slot as f64) * SHAPE_SPACING_PER_LENGTH * self.length_m;
         self.x_m
             .iter()
-            .zip(y)
-            .map(move |(&x, &y)| [x as f32, 0.0, (offset + scale * y) as f32])
+            .zip(self.drawn_z(y, slot))
+            .map(|(&x, z)| [x as f32, 0.0, z])
+    }
+
+    /// The z of [`Self::drawn_points`] alone (x and y are fixed by the grid).
+    pub(crate) fn drawn_z(&self, y: &[f64], slot: usize) -> impl Iterator<Item = f32> {
+        let scale = DRAWN_AMPLITUDE_PER_LENGTH * self.length_m;
+        let offset = -(slot as f64) * SHAPE_SPACING_PER_LENGTH * self.length_m;
+        y.iter()
+            .take(self.x_m.len())
+            .map(move |&y| (offset + scale * y) as f32)
     }
 }
 

@@ -4,8 +4,9 @@
 //! the simulation runs, keeping no history (memory stays flat with flight length):
 //!
 //! - [`McapRecorder`]: an `.mcap` file for Foxglove and MCAP tools. JSON messages with a JSON
-//!   Schema per channel; zstd-compressed chunks; summary section and indexes on finish; the
-//!   scenario as an attachment. Byte-identical for identical samples.
+//!   Schema per channel; zstd-compressed chunks (compressed and written on a thread of its own
+//!   while the flight runs); summary section and indexes on finish; the scenario as an
+//!   attachment. Byte-identical for identical samples.
 //! - [`RerunRecorder`]: an `.rrd` file and/or a live Rerun viewer (rerun 0.36.3), with a
 //!   blueprint.
 //!
@@ -59,11 +60,13 @@
 
 mod beam;
 mod error;
+mod json;
 mod mcap_recorder;
 mod messages;
 mod options;
 mod rerun_recorder;
 mod schemas;
+mod writer_thread;
 
 pub use beam::{DRAWN_AMPLITUDE_PER_LENGTH, SHAPE_SPACING_PER_LENGTH};
 pub use error::RecorderError;

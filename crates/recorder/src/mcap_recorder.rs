@@ -2,19 +2,21 @@
 
 use crate::RecorderError;
 use crate::beam::BeamGrid;
+use crate::json::{self, BeamJson, LineEntity};
 use crate::messages::{
-    AXIS_RGB, Color, DEFLECTION_RGB, FlightStateMsg, KeyValuePair, LOG_INFO, LOG_WARNING,
-    LineStrip, LogMsg, ModesMsg, NamedValues, Point3, Pose, ResponseMsg, SceneEntity, SceneUpdate,
-    TemperatureMsg, TemperatureStats, TextPrimitive, Time, event_is_warning, event_kind_name,
-    mode_rgb,
+    AXIS_RGB, Color, DEFLECTION_RGB, FlightStateMsg, LOG_INFO, LOG_WARNING, LineStrip, LogMsg,
+    MODE_RGB, ModesMsg, NamedValues, Point3, ResponseMsg, SceneEntity, SceneUpdate, TemperatureMsg,
+    TemperatureStats, Time, event_is_warning, event_kind_name,
 };
 use crate::options::{Decimator, RecorderOptions, index_to_ns, seconds_to_ns};
 use crate::schemas;
+use crate::writer_thread::{McapWriter, Stopped, WriterThread};
 use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, Compression, WriteOptions, Writer};
+use mcap::{Attachment, Compression, McapError, WriteOptions};
 use serde::Serialize;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -49,7 +51,9 @@ const LIBRARY: &str = concat!(
     env!("CARGO_PKG_VERSION"),
     " (mcap-rs)"
 );
-const ZSTD_LEVEL: u32 = 3;
+/// zstd level 1: on these JSON chunks both faster than the default level 3 (1.2 to 1.7 times
+/// the throughput) and smaller (the 10.2 s boost: 19.5 MB instead of 19.9 MB).
+const ZSTD_LEVEL: u32 = 1;
 
 #[derive(Clone, Copy)]
 struct Channel {
@@ -79,8 +83,16 @@ struct Run {
     grid: BeamGrid,
     fuel_regions: Vec<String>,
     temperature_x_m: Vec<f64>,
+    /// `temperature_x_m` as a JSON array, formatted once.
+    temperature_x_json: String,
+    /// The constant JSON of the drawn lines.
+    beam: BeamJson,
     /// Reused: one line on the grid.
     line: Vec<f64>,
+    /// Reused: an entity id, a metadata value and a label of `/beam`.
+    id: String,
+    value: String,
+    label: String,
     /// Reused: one encoded message.
     buffer: Vec<u8>,
     next_flush_ns: u64,
@@ -97,10 +109,19 @@ struct Run {
 /// readable file up to that point. Log time = publish time = simulation time (integer ns, from
 /// the sample index); no wall-clock value enters the file, so two recordings of the same samples
 /// are byte-identical.
+///
+/// Between `start` and `finish` the writer (and so the zstd compression) runs on a thread of
+/// its own, fed with batches of encoded messages through a bounded channel; the file is the same
+/// as if it were written on the calling thread, a periodic flush waits for the writer, and a
+/// write error comes back from the next flush, at the latest from `finish`.
 pub struct McapRecorder {
     path: PathBuf,
     options: RecorderOptions,
-    writer: Option<Writer<BufWriter<File>>>,
+    /// The writer when it is on this thread: before the first sample and after the last (or
+    /// when no thread could be started, or after the thread stopped on an error).
+    writer: Option<McapWriter>,
+    /// The writer thread, between `start` and `finish`.
+    thread: Option<WriterThread<BufWriter<File>>>,
     run: Option<Run>,
 }
 
@@ -128,6 +149,7 @@ impl McapRecorder {
             path: path.to_owned(),
             options,
             writer: Some(writer),
+            thread: None,
             run: None,
         })
     }
@@ -248,6 +270,8 @@ impl McapRecorder {
         };
 
         let flush_interval_ns = seconds_to_ns(self.options.flush_interval_s).max(1);
+        let grid = BeamGrid::new(context.basis, self.options.beam_points);
+        let beam = BeamJson::new(&grid.x_m, label_x(&grid), DEFLECTION_RGB, &MODE_RGB);
         self.run = Some(Run {
             channels,
             response_rate_hz: context.response_rate_hz,
@@ -256,11 +280,16 @@ impl McapRecorder {
             temperature_keep,
             beam_keep,
             modes_keep,
-            grid: BeamGrid::new(context.basis, self.options.beam_points),
+            grid,
             fuel_regions: context.fuel_regions.to_vec(),
             temperature_x_m: context.temperature_x_m.to_vec(),
+            temperature_x_json: json::stations(context.temperature_x_m),
+            beam,
             line: Vec::new(),
-            buffer: Vec::with_capacity(4096),
+            id: String::new(),
+            value: String::new(),
+            label: String::new(),
+            buffer: Vec::with_capacity(16 * 1024),
             next_flush_ns: flush_interval_ns,
             flush_interval_ns,
             last_log_ns: 0,
@@ -341,7 +370,10 @@ impl McapRecorder {
             .map_err(mcap_err)?;
 
         // Schemas, channels, attachment and metadata are on disk before the first sample.
-        self.flush()
+        self.flush()?;
+        // The samples' messages go to the writer on its own thread.
+        self.thread = WriterThread::spawn(&mut self.writer);
+        Ok(())
     }
 
     fn run_mut(&mut self, call: &'static str) -> Result<&mut Run, RecorderError> {
@@ -352,8 +384,15 @@ impl McapRecorder {
         })
     }
 
-    /// Closes the current chunk and flushes the file.
+    /// Closes the current chunk and flushes the file (everything recorded so far is on disk
+    /// when this returns).
     pub fn flush(&mut self) -> Result<(), RecorderError> {
+        if let Some(thread) = self.thread.as_mut() {
+            return match thread.flush() {
+                Ok(()) => Ok(()),
+                Err(Stopped) => Err(self.writer_stopped()),
+            };
+        }
         match self.writer.as_mut() {
             Some(writer) => writer.flush().map_err(|e| RecorderError::Mcap {
                 path: self.path.clone(),
@@ -363,48 +402,87 @@ impl McapRecorder {
         }
     }
 
+    /// The writer thread stopped: joins it, takes the writer back, and returns its error.
+    fn writer_stopped(&mut self) -> RecorderError {
+        let Some(thread) = self.thread.take() else {
+            return self.not_recording("write (writer thread gone)");
+        };
+        let (writer, result) = thread.join();
+        self.writer = writer;
+        RecorderError::Mcap {
+            path: self.path.clone(),
+            source: result
+                .err()
+                .unwrap_or_else(|| McapError::Io(std::io::Error::other("writer thread stopped"))),
+        }
+    }
+
+    /// A message encoded with serde_json (the rare ones: the axis, events).
     fn write<T: Serialize>(
         &mut self,
         which: Which,
         log_ns: u64,
         message: &T,
     ) -> Result<(), RecorderError> {
+        self.write_with(which, log_ns, |out, _| serde_json::to_writer(out, message))
+    }
+
+    /// A message that `encode` writes into the (cleared, reused) buffer; `encode` may use the
+    /// run's scratch space.
+    fn write_with(
+        &mut self,
+        which: Which,
+        log_ns: u64,
+        encode: impl FnOnce(&mut Vec<u8>, &mut Run) -> Result<(), serde_json::Error>,
+    ) -> Result<(), RecorderError> {
         let path = &self.path;
-        let (Some(writer), Some(run)) = (self.writer.as_mut(), self.run.as_mut()) else {
-            return Err(RecorderError::NotRecording {
-                destination: path.display().to_string(),
-                call: "write",
+        let not_recording = || RecorderError::NotRecording {
+            destination: path.display().to_string(),
+            call: "write",
+        };
+        let Some(run) = self.run.as_mut() else {
+            return Err(not_recording());
+        };
+        if let Some(thread) = self.thread.as_mut() {
+            // Encoded straight into the batch going to the writer thread.
+            let start = thread.buffer().len();
+            if let Err(source) = encode(thread.buffer(), run) {
+                thread.buffer().truncate(start);
+                return Err(RecorderError::Json {
+                    path: path.clone(),
+                    topic: which.channel(&mut run.channels).topic,
+                    source,
+                });
+            }
+            let header = next_header(which.channel(&mut run.channels), log_ns);
+            let sent = thread.push(header, start).and_then(|()| {
+                if flush_due(run, log_ns) {
+                    thread.flush()
+                } else {
+                    Ok(())
+                }
             });
-        };
-        let channel = which.channel(&mut run.channels);
-        run.buffer.clear();
-        serde_json::to_writer(&mut run.buffer, message).map_err(|source| RecorderError::Json {
-            path: path.clone(),
-            topic: channel.topic,
-            source,
-        })?;
-        let header = MessageHeader {
-            channel_id: channel.id,
-            sequence: channel.sequence,
-            log_time: log_ns,
-            publish_time: log_ns,
-        };
-        channel.sequence = channel.sequence.wrapping_add(1);
-        writer
-            .write_to_known_channel(&header, &run.buffer)
-            .map_err(|source| RecorderError::Mcap {
-                path: path.clone(),
-                source,
-            })?;
-        run.last_log_ns = run.last_log_ns.max(log_ns);
-        if log_ns >= run.next_flush_ns {
-            run.next_flush_ns = (log_ns / run.flush_interval_ns + 1) * run.flush_interval_ns;
-            writer.flush().map_err(|source| RecorderError::Mcap {
-                path: path.clone(),
-                source,
-            })?;
+            return match sent {
+                Ok(()) => Ok(()),
+                Err(Stopped) => Err(self.writer_stopped()),
+            };
         }
-        Ok(())
+        let Some(writer) = self.writer.as_mut() else {
+            return Err(not_recording());
+        };
+        let mut buffer = std::mem::take(&mut run.buffer);
+        buffer.clear();
+        let encoded = encode(&mut buffer, run);
+        let written = match encoded {
+            Ok(()) => write_message(path, writer, run, which, log_ns, &buffer),
+            Err(source) => Err(RecorderError::Json {
+                path: path.clone(),
+                topic: which.channel(&mut run.channels).topic,
+                source,
+            }),
+        };
+        run.buffer = buffer;
+        written
     }
 
     fn record_response(&mut self, sample: &ResponseSample<'_>) -> Result<(), RecorderError> {
@@ -422,28 +500,28 @@ impl McapRecorder {
                 mean_k: 0.0,
                 max_k: 0.0,
             });
-            let fuel_regions = std::mem::take(&mut run.fuel_regions);
-            let state = FlightStateMsg {
-                t_s: sample.t_s,
-                index: sample.index,
-                speed_m_s: flight.speed_m_s,
-                accel_m_s2: flight.accel_m_s2,
-                mach: flight.mach,
-                altitude_m: flight.altitude_m,
-                distance_m: flight.distance_m,
-                speed_of_sound_m_s: flight.speed_of_sound_m_s,
-                fuel_kg_m: NamedValues {
-                    names: &fuel_regions,
-                    values: &flight.fuel_kg_m,
-                },
-                temperature_min_k: stats.min_k,
-                temperature_mean_k: stats.mean_k,
-                temperature_max_k: stats.max_k,
-                thermal_weights: &flight.thermal_weights,
-            };
-            let written = self.write(Which::FlightState, log_ns, &state);
-            self.run_mut("response")?.fuel_regions = fuel_regions;
-            written?;
+            self.write_with(Which::FlightState, log_ns, |out, run| {
+                let state = FlightStateMsg {
+                    t_s: sample.t_s,
+                    index: sample.index,
+                    speed_m_s: flight.speed_m_s,
+                    accel_m_s2: flight.accel_m_s2,
+                    mach: flight.mach,
+                    altitude_m: flight.altitude_m,
+                    distance_m: flight.distance_m,
+                    speed_of_sound_m_s: flight.speed_of_sound_m_s,
+                    fuel_kg_m: NamedValues {
+                        names: &run.fuel_regions,
+                        values: &flight.fuel_kg_m,
+                    },
+                    temperature_min_k: stats.min_k,
+                    temperature_mean_k: stats.mean_k,
+                    temperature_max_k: stats.max_k,
+                    thermal_weights: &flight.thermal_weights,
+                };
+                json::flight_state(out, &state);
+                Ok(())
+            })?;
             let response = ResponseMsg {
                 t_s: sample.t_s,
                 index: sample.index,
@@ -452,47 +530,50 @@ impl McapRecorder {
                 q: sample.q,
                 q_dot: sample.q_dot,
             };
-            self.write(Which::Response, log_ns, &response)?;
+            self.write_with(Which::Response, log_ns, |out, _| {
+                json::response(out, &response);
+                Ok(())
+            })?;
         }
         if keep_temperature && !sample.temperature_k.is_empty() {
-            let x_m = std::mem::take(&mut self.run_mut("response")?.temperature_x_m);
-            let message = TemperatureMsg {
-                t_s: sample.t_s,
-                index: sample.index,
-                x_m: &x_m,
-                temperature_k: sample.temperature_k,
-            };
-            let written = self.write(Which::Temperature, log_ns, &message);
-            self.run_mut("response")?.temperature_x_m = x_m;
-            written?;
+            self.write_with(Which::Temperature, log_ns, |out, run| {
+                let message = TemperatureMsg {
+                    t_s: sample.t_s,
+                    index: sample.index,
+                    x_m: &run.temperature_x_m,
+                    temperature_k: sample.temperature_k,
+                };
+                json::temperature(out, &message, &run.temperature_x_json);
+                Ok(())
+            })?;
         }
         if keep_beam {
-            let run = self.run_mut("response")?;
-            let mut line = std::mem::take(&mut run.line);
-            run.grid.deflection(sample.q, &mut line);
-            let points: Vec<Point3> = run
-                .grid
-                .drawn_points(&line, 0)
-                .map(|[x, y, z]| Point3 { x, y, z })
-                .collect();
-            run.line = line;
-            let length = run.grid.length_m;
-            let update = SceneUpdate::new(vec![SceneEntity::new(
-                log_ns,
-                "deflection".to_owned(),
-                vec![LineStrip::new(points, Color::rgb(DEFLECTION_RGB), 3.0)],
-                vec![label(
-                    length * 1.02,
-                    0.0,
-                    format!("deflection (normalised), g = {:.3}", sample.log_growth),
-                    DEFLECTION_RGB,
-                )],
-                vec![KeyValuePair {
-                    key: "log_growth",
-                    value: format!("{}", sample.log_growth),
-                }],
-            )]);
-            self.write(Which::Beam, log_ns, &update)?;
+            self.write_with(Which::Beam, log_ns, |out, run| {
+                run.grid.deflection(sample.q, &mut run.line);
+                run.value.clear();
+                let _ = write!(run.value, "{}", sample.log_growth);
+                run.label.clear();
+                let _ = write!(
+                    run.label,
+                    "deflection (normalised), g = {:.3}",
+                    sample.log_growth
+                );
+                BeamJson::begin_update(out);
+                let entity = LineEntity {
+                    log_ns,
+                    id: "deflection",
+                    metadata_key: "log_growth",
+                    metadata_value: &run.value,
+                    thickness_px: 3.0,
+                    color: run.beam.deflection_color(),
+                    label_z: 0.0,
+                    text: &run.label,
+                };
+                run.beam
+                    .entity(out, &entity, run.grid.drawn_z(&run.line, 0));
+                BeamJson::end_update(out);
+                Ok(())
+            })?;
         }
         Ok(())
     }
@@ -513,36 +594,47 @@ impl McapRecorder {
             k_diagonal: sample.k_diagonal,
             m_diagonal: sample.m_diagonal,
         };
-        self.write(Which::Modes, log_ns, &message)?;
+        self.write_with(Which::Modes, log_ns, |out, _| {
+            json::modes(out, &message);
+            Ok(())
+        })?;
         if shapes == 0 || sample.modes.is_empty() {
             return Ok(());
         }
-        let run = self.run_mut("modes")?;
-        let mut line = std::mem::take(&mut run.line);
-        let length = run.grid.length_m;
-        let mut entities = Vec::with_capacity(shapes);
-        for (slot, mode) in sample.modes.iter().take(shapes).enumerate() {
-            run.grid.mode_shape(mode.shape.as_slice(), &mut line);
-            let points: Vec<Point3> = run
-                .grid
-                .drawn_points(&line, slot + 1)
-                .map(|[x, y, z]| Point3 { x, y, z })
-                .collect();
-            let rgb = mode_rgb(mode.mode);
-            let z_label = f64::from(points.last().map_or(0.0, |p| p.z));
-            entities.push(SceneEntity::new(
-                log_ns,
-                format!("mode_{}", slot + 1),
-                vec![LineStrip::new(points, Color::rgb(rgb), 2.0)],
-                vec![label(length * 1.02, z_label, mode_label(mode), rgb)],
-                vec![KeyValuePair {
-                    key: "mode",
-                    value: mode.mode.to_string(),
-                }],
-            ));
-        }
-        run.line = line;
-        self.write(Which::Beam, log_ns, &SceneUpdate::new(entities))
+        self.write_with(Which::Beam, log_ns, |out, run| {
+            BeamJson::begin_update(out);
+            for (slot, mode) in sample.modes.iter().take(shapes).enumerate() {
+                run.grid.mode_shape(mode.shape.as_slice(), &mut run.line);
+                let z_label = run
+                    .grid
+                    .drawn_z(&run.line, slot + 1)
+                    .last()
+                    .map_or(0.0, f64::from);
+                run.id.clear();
+                let _ = write!(run.id, "mode_{}", slot + 1);
+                run.value.clear();
+                let _ = write!(run.value, "{}", mode.mode);
+                run.label.clear();
+                write_mode_label(&mut run.label, mode);
+                let entity = LineEntity {
+                    log_ns,
+                    id: &run.id,
+                    metadata_key: "mode",
+                    metadata_value: &run.value,
+                    thickness_px: 2.0,
+                    color: run.beam.mode_color(mode.mode),
+                    label_z: z_label,
+                    text: &run.label,
+                };
+                if slot > 0 {
+                    out.push(b',');
+                }
+                run.beam
+                    .entity(out, &entity, run.grid.drawn_z(&run.line, slot + 1));
+            }
+            BeamJson::end_update(out);
+            Ok(())
+        })
     }
 
     fn record_event(&mut self, event: &FlightEvent) -> Result<(), RecorderError> {
@@ -564,6 +656,11 @@ impl McapRecorder {
     }
 
     fn end(&mut self, summary: &serde_json::Value) -> Result<(), RecorderError> {
+        if let Some(thread) = self.thread.take() {
+            let (writer, result) = thread.join();
+            self.writer = writer;
+            result.map_err(|e| self.mcap_error(e))?;
+        }
         let Some(mut writer) = self.writer.take() else {
             return Ok(()); // finished already
         };
@@ -618,22 +715,68 @@ fn flatten_summary(summary: &serde_json::Value) -> BTreeMap<String, String> {
     }
 }
 
-fn label(x: f64, z: f64, text: String, rgb: [u8; 3]) -> TextPrimitive {
-    TextPrimitive {
-        pose: Pose::at(x, 0.0, z),
-        billboard: true,
-        font_size: 12.0,
-        scale_invariant: true,
-        color: Color::rgb(rgb),
-        text,
+/// The header of the channel's next message (log time = publish time).
+fn next_header(channel: &mut Channel, log_ns: u64) -> MessageHeader {
+    let header = MessageHeader {
+        channel_id: channel.id,
+        sequence: channel.sequence,
+        log_time: log_ns,
+        publish_time: log_ns,
+    };
+    channel.sequence = channel.sequence.wrapping_add(1);
+    header
+}
+
+/// After a message at `log_ns`: whether the chunk is to be closed and the file flushed now
+/// (the flush interval has passed), advancing the flush clock if so.
+fn flush_due(run: &mut Run, log_ns: u64) -> bool {
+    run.last_log_ns = run.last_log_ns.max(log_ns);
+    if log_ns >= run.next_flush_ns {
+        run.next_flush_ns = (log_ns / run.flush_interval_ns + 1) * run.flush_interval_ns;
+        true
+    } else {
+        false
     }
 }
 
-pub(crate) fn mode_label(mode: &structure::observer::TrackedMode) -> String {
-    format!(
+/// One message to its channel, on this thread; closes the chunk and flushes when the flush
+/// interval has passed.
+fn write_message(
+    path: &Path,
+    writer: &mut McapWriter,
+    run: &mut Run,
+    which: Which,
+    log_ns: u64,
+    data: &[u8],
+) -> Result<(), RecorderError> {
+    let header = next_header(which.channel(&mut run.channels), log_ns);
+    writer
+        .write_to_known_channel(&header, data)
+        .map_err(|source| RecorderError::Mcap {
+            path: path.to_owned(),
+            source,
+        })?;
+    if flush_due(run, log_ns) {
+        writer.flush().map_err(|source| RecorderError::Mcap {
+            path: path.to_owned(),
+            source,
+        })?;
+    }
+    Ok(())
+}
+
+/// x of the labels beside the drawn lines: just past the nose.
+fn label_x(grid: &BeamGrid) -> f64 {
+    grid.length_m * 1.02
+}
+
+/// The label of a drawn mode shape.
+pub(crate) fn write_mode_label(out: &mut String, mode: &structure::observer::TrackedMode) {
+    let _ = write!(
+        out,
         "mode {}: {:.2} Hz, σ = {:.3} 1/s",
         mode.mode, mode.frequency_hz, mode.growth_rate_1_s
-    )
+    );
 }
 
 #[derive(Clone, Copy)]
@@ -655,6 +798,16 @@ impl Which {
             Which::Modes => &mut channels.modes,
             Which::Beam => &mut channels.beam,
             Which::Events => &mut channels.events,
+        }
+    }
+}
+
+impl Drop for McapRecorder {
+    /// Without `finish`: the writer comes back from its thread with everything sent, and the
+    /// mcap writer's own `Drop` writes the summary section (errors cannot be reported here).
+    fn drop(&mut self) {
+        if let Some(thread) = self.thread.take() {
+            self.writer = thread.join().0;
         }
     }
 }

@@ -2,7 +2,7 @@
 
 use crate::RecorderError;
 use crate::beam::BeamGrid;
-use crate::mcap_recorder::mode_label;
+use crate::mcap_recorder::write_mode_label;
 use crate::messages::{
     AXIS_RGB, DEFLECTION_RGB, TemperatureStats, event_is_warning, event_kind_name, mode_rgb,
 };
@@ -13,6 +13,7 @@ use rerun::blueprint::{
 };
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeCell, TimeColumn};
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Duration;
 use structure::observer::{
@@ -149,14 +150,28 @@ impl SeriesBatch {
 }
 
 /// Line strips of one entity, one strip per row, with a label each.
+///
+/// Kept flat (every point's x, y, z one after the other; every label in one string) and handed
+/// to Rerun as the Arrow arrays its `LineStrip3D` and `Text` components serialise to (the same
+/// data types and values, see the tests), without a `Vec` per strip and the copies of the
+/// generic serialiser.
 struct StripBatch {
     entity: String,
     /// Drawing slot: 0 = deflection, k = mode shape k.
     slot: usize,
     times_ns: Vec<i64>,
-    strips: Vec<Vec<[f32; 3]>>,
-    labels: Vec<String>,
+    /// x, y, z of every point, strip after strip.
+    coords: Vec<f32>,
+    /// Strip i has the points `point_offsets[i]..point_offsets[i + 1]` (starts at 0).
+    point_offsets: Vec<i32>,
+    /// Every label, one after the other; label i is `label_offsets[i]..label_offsets[i + 1]`.
+    labels: String,
+    label_offsets: Vec<i32>,
 }
+
+/// Strips of a batch above this many coordinates or label bytes are sent before the next row
+/// (Arrow's 32-bit offsets must not overflow, whatever `batch_rows` is).
+const STRIP_BATCH_LIMIT: usize = 1 << 28;
 
 impl StripBatch {
     fn new(entity: String, slot: usize) -> Self {
@@ -164,9 +179,92 @@ impl StripBatch {
             entity,
             slot,
             times_ns: Vec::new(),
-            strips: Vec::new(),
-            labels: Vec::new(),
+            coords: Vec::new(),
+            point_offsets: vec![0],
+            labels: String::new(),
+            label_offsets: vec![0],
         }
+    }
+
+    fn rows(&self) -> usize {
+        self.times_ns.len()
+    }
+
+    /// Whether the next row could overflow the offsets: send first.
+    fn full(&self) -> bool {
+        self.coords.len() >= STRIP_BATCH_LIMIT || self.labels.len() >= STRIP_BATCH_LIMIT
+    }
+
+    /// One row: a strip and its label (written by `label`).
+    fn push(
+        &mut self,
+        ns: i64,
+        points: impl IntoIterator<Item = [f32; 3]>,
+        label: impl FnOnce(&mut String),
+    ) {
+        self.times_ns.push(ns);
+        for point in points {
+            self.coords.extend_from_slice(&point);
+        }
+        // Both below STRIP_BATCH_LIMIT < i32::MAX (see `full`).
+        self.point_offsets.push((self.coords.len() / 3) as i32);
+        label(&mut self.labels);
+        self.label_offsets.push(self.labels.len() as i32);
+    }
+
+    /// The rows as `LineStrips3D` strips and labels, emptying the batch.
+    fn take_archetype(&mut self) -> Result<rerun::LineStrips3D, rerun::SerializationError> {
+        use rerun::Loggable as _;
+        use rerun::external::arrow::array::{
+            ArrayRef, FixedSizeListArray, Float32Array, ListArray, StringArray,
+        };
+        use rerun::external::arrow::buffer::{Buffer, OffsetBuffer, ScalarBuffer};
+        use rerun::external::arrow::datatypes::DataType;
+        use rerun::external::arrow::error::ArrowError;
+        use std::sync::Arc;
+
+        let unexpected = |what: &str, data_type: DataType| {
+            ArrowError::SchemaError(format!("unexpected Rerun data type of {what}: {data_type}"))
+        };
+        // List<FixedSizeList<f32, 3>>, fields as Rerun declares them.
+        let DataType::List(strip_field) = rerun::components::LineStrip3D::arrow_datatype() else {
+            return Err(unexpected(
+                "LineStrip3D",
+                rerun::components::LineStrip3D::arrow_datatype(),
+            )
+            .into());
+        };
+        let DataType::FixedSizeList(coord_field, 3) = strip_field.data_type().clone() else {
+            return Err(unexpected("Vec3D", strip_field.data_type().clone()).into());
+        };
+        let coords = Float32Array::new(ScalarBuffer::from(std::mem::take(&mut self.coords)), None);
+        let points = FixedSizeListArray::try_new(coord_field, 3, Arc::new(coords), None)?;
+        let point_offsets = std::mem::replace(&mut self.point_offsets, vec![0]);
+        let strips = ListArray::try_new(
+            strip_field,
+            OffsetBuffer::new(ScalarBuffer::from(point_offsets)),
+            Arc::new(points),
+            None,
+        )?;
+        if rerun::components::Text::arrow_datatype() != DataType::Utf8 {
+            return Err(unexpected("Text", rerun::components::Text::arrow_datatype()).into());
+        }
+        let label_offsets = std::mem::replace(&mut self.label_offsets, vec![0]);
+        let labels = StringArray::try_new(
+            OffsetBuffer::new(ScalarBuffer::from(label_offsets)),
+            Buffer::from(std::mem::take(&mut self.labels).into_bytes()),
+            None,
+        )?;
+        let mut archetype = rerun::LineStrips3D::update_fields();
+        archetype.strips = Some(rerun::SerializedComponentBatch::new(
+            Arc::new(strips) as ArrayRef,
+            rerun::LineStrips3D::descriptor_strips(),
+        ));
+        archetype.labels = Some(rerun::SerializedComponentBatch::new(
+            Arc::new(labels) as ArrayRef,
+            rerun::LineStrips3D::descriptor_labels(),
+        ));
+        Ok(archetype)
     }
 
     fn send(&mut self, rec: &RecordingStream, destination: &str) -> Result<(), RecorderError> {
@@ -174,9 +272,9 @@ impl StripBatch {
             return Ok(());
         }
         let times = std::mem::take(&mut self.times_ns);
-        let strips = rerun::LineStrips3D::new(self.strips.drain(..))
-            .with_labels(self.labels.drain(..))
-            .columns_of_unit_batches()
+        let strips = self
+            .take_archetype()
+            .and_then(rerun::LineStrips3D::columns_of_unit_batches)
             .map_err(|e| serialization(destination, e))?;
         rec.send_columns(
             self.entity.as_str(),
@@ -185,6 +283,60 @@ impl StripBatch {
         )
         .map_err(|e| stream_error(destination, e))
     }
+}
+
+/// Bar charts of one entity, one chart per row, all over the same abscissa (T(x) over the
+/// stations): buffered like the other batches instead of one `log` call (and one row for the
+/// batcher thread to concatenate) per chart.
+struct BarBatch {
+    entity: &'static str,
+    abscissa: Vec<f64>,
+    times_ns: Vec<i64>,
+    values: Vec<Vec<f64>>,
+}
+
+impl BarBatch {
+    fn new(entity: &'static str, abscissa: Vec<f64>) -> Self {
+        Self {
+            entity,
+            abscissa,
+            times_ns: Vec::new(),
+            values: Vec::new(),
+        }
+    }
+
+    fn rows(&self) -> usize {
+        self.times_ns.len()
+    }
+
+    fn push(&mut self, ns: i64, values: &[f64]) {
+        self.times_ns.push(ns);
+        self.values.push(values.to_vec());
+    }
+
+    fn send(&mut self, rec: &RecordingStream, destination: &str) -> Result<(), RecorderError> {
+        if self.times_ns.is_empty() {
+            return Ok(());
+        }
+        let times = std::mem::take(&mut self.times_ns);
+        let rows = times.len();
+        let charts = rerun::BarChart::update_fields()
+            .with_many_values(self.values.drain(..))
+            .with_many_abscissa(std::iter::repeat_n(self.abscissa.clone(), rows))
+            .columns_of_unit_batches()
+            .map_err(|e| serialization(destination, e))?;
+        rec.send_columns(
+            self.entity,
+            [TimeColumn::new_duration_nanos(TIMELINE, times)],
+            charts,
+        )
+        .map_err(|e| stream_error(destination, e))
+    }
+}
+
+/// The first `n` values of `v`, NaN (a gap) where it is shorter.
+fn padded(v: &[f64], n: usize) -> impl Iterator<Item = f64> + '_ {
+    (0..n).map(move |j| v.get(j).copied().unwrap_or(f64::NAN))
 }
 
 fn stream_error(destination: &str, source: rerun::RecordingStreamError) -> RecorderError {
@@ -210,7 +362,7 @@ struct Run {
     beam_keep: Decimator,
     modes_keep: Decimator,
     grid: BeamGrid,
-    temperature_x_m: Vec<f64>,
+    temperature: BarBatch,
     flight: SeriesBatch,
     fuel_count: usize,
     basis_len: usize,
@@ -226,9 +378,9 @@ struct Run {
 ///
 /// Everything is on the [`TIMELINE`] (`flight_time`, simulation time); the wall-clock
 /// `log_time` timeline is disabled and the stream is built with `.enabled(true)`, so the
-/// `RERUN=off` environment variable cannot silently turn it off. Scalars and line strips are
-/// buffered up to [`RecorderOptions::batch_rows`] rows per entity and sent with
-/// `send_columns`; memory stays bounded. A blueprint (frequencies, growth rates, g(t), beam, flight
+/// `RERUN=off` environment variable cannot silently turn it off. Scalars, line strips and the
+/// T(x) bar charts are buffered up to [`RecorderOptions::batch_rows`] rows per entity and sent
+/// with `send_columns` (the bar charts together with the flight state); memory stays bounded. A blueprint (frequencies, growth rates, g(t), beam, flight
 /// state, event log, scenario) is sent on `start`. On `finish` the buffers are sent, the stream is
 /// flushed (blocking) and dropped, so the `.rrd` has its footer.
 pub struct RerunRecorder {
@@ -446,7 +598,10 @@ impl RerunRecorder {
             beam_keep: Decimator::new(context.response_rate_hz, Some(options.beam_rate_hz)),
             modes_keep: Decimator::new(context.tracking_rate_hz, options.modes_rate_hz),
             grid,
-            temperature_x_m: context.temperature_x_m.to_vec(),
+            temperature: BarBatch::new(
+                ENTITY_TEMPERATURE_PROFILE,
+                context.temperature_x_m.to_vec(),
+            ),
             flight: SeriesBatch::new(flight_columns, batch),
             fuel_count: context.fuel_regions.len(),
             basis_len: n,
@@ -490,44 +645,35 @@ impl RerunRecorder {
                 .chain(fuel),
             );
             let n = run.basis_len;
-            let padded = |v: &[f64]| {
-                (0..n)
-                    .map(|j| v.get(j).copied().unwrap_or(f64::NAN))
-                    .collect::<Vec<_>>()
-            };
             run.response.push(
                 ns,
                 [sample.log_growth, sample.growth_rate_1_s]
                     .into_iter()
-                    .chain(padded(sample.q))
-                    .chain(padded(sample.q_dot)),
+                    .chain(padded(sample.q, n))
+                    .chain(padded(sample.q_dot, n)),
             );
             if run.flight.rows() >= batch_rows {
                 run.flight.send(rec, &destination)?;
                 run.response.send(rec, &destination)?;
+                // T(x) goes out with the flight state (it is sampled less often).
+                run.temperature.send(rec, &destination)?;
             }
         }
         if run.temperature_keep.keeps(sample.index) && !sample.temperature_k.is_empty() {
-            rec.set_time(TIMELINE, TimeCell::from_duration_nanos(ns));
-            rec.log(
-                ENTITY_TEMPERATURE_PROFILE,
-                &rerun::BarChart::new(sample.temperature_k.to_vec())
-                    .with_abscissa(run.temperature_x_m.clone()),
-            )
-            .map_err(|e| stream_error(&destination, e))?;
+            run.temperature.push(ns, sample.temperature_k);
+            if run.temperature.rows() >= batch_rows {
+                run.temperature.send(rec, &destination)?;
+            }
         }
         if run.beam_keep.keeps(sample.index) {
             let mut line = std::mem::take(&mut run.line);
             run.grid.deflection(sample.q, &mut line);
-            run.deflection.times_ns.push(ns);
             run.deflection
-                .strips
-                .push(run.grid.drawn_points(&line, 0).collect());
-            run.deflection
-                .labels
-                .push(format!("g = {:.3}", sample.log_growth));
+                .push(ns, run.grid.drawn_points(&line, 0), |label| {
+                    let _ = write!(label, "g = {:.3}", sample.log_growth);
+                });
             run.line = line;
-            if run.deflection.times_ns.len() >= batch_rows {
+            if run.deflection.rows() >= batch_rows || run.deflection.full() {
                 run.deflection.send(rec, &destination)?;
             }
         }
@@ -596,12 +742,10 @@ impl RerunRecorder {
         let mut line = std::mem::take(&mut run.line);
         for (shape, mode) in run.shapes.iter_mut().zip(sample.modes) {
             run.grid.mode_shape(mode.shape.as_slice(), &mut line);
-            shape.times_ns.push(ns);
-            shape
-                .strips
-                .push(run.grid.drawn_points(&line, shape.slot).collect());
-            shape.labels.push(mode_label(mode));
-            if shape.times_ns.len() >= batch_rows {
+            shape.push(ns, run.grid.drawn_points(&line, shape.slot), |label| {
+                write_mode_label(label, mode);
+            });
+            if shape.rows() >= batch_rows || shape.full() {
                 shape.send(rec, &destination)?;
             }
         }
@@ -644,6 +788,7 @@ impl RerunRecorder {
         if let Some(mut run) = self.run.take() {
             run.flight.send(&rec, destination)?;
             run.response.send(&rec, destination)?;
+            run.temperature.send(&rec, destination)?;
             run.basis.send(&rec, destination)?;
             for batch in run.modes.values_mut() {
                 batch.send(&rec, destination)?;
@@ -776,5 +921,63 @@ impl FlightObserver for RerunRecorder {
 
     fn finish(&mut self, summary: &serde_json::Value) -> Result<(), ObserverError> {
         Ok(self.end(summary)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strip_batch_arrays_are_what_rerun_serialises() -> Result<(), rerun::SerializationError> {
+        let strips: Vec<Vec<[f32; 3]>> = vec![
+            (0..41)
+                .map(|i| [0.2 * i as f32, 0.0, (i as f32).sin()])
+                .collect(),
+            vec![[f32::NAN, -0.0, f32::MAX], [1.0, 2.0, 3.0]],
+            vec![],
+            vec![[f32::INFINITY, 1e-40, -7.5]],
+        ];
+        let labels = [
+            "g = 0.000",
+            "mode 2: 411.58 Hz, σ = -0.000 1/s",
+            "",
+            "\u{1} \" \\",
+        ];
+        let mut batch = StripBatch::new("/beam/test".to_owned(), 0);
+        for round in 0..2 {
+            for (row, (strip, label)) in strips.iter().zip(labels).enumerate() {
+                batch.push(row as i64, strip.iter().copied(), |out| out.push_str(label));
+            }
+            assert_eq!(batch.rows(), strips.len());
+            batch.times_ns.clear();
+            let ours = batch.take_archetype()?;
+            let theirs = rerun::LineStrips3D::new(strips.iter().cloned()).with_labels(labels);
+            for (ours, theirs) in [
+                (&ours.strips, &theirs.strips),
+                (&ours.labels, &theirs.labels),
+            ] {
+                let (Some(ours), Some(theirs)) = (ours, theirs) else {
+                    panic!("missing component (round {round})");
+                };
+                assert_eq!(ours.descriptor, theirs.descriptor);
+                assert_eq!(ours.array.data_type(), theirs.array.data_type());
+                assert!(
+                    ours.array.as_ref() == theirs.array.as_ref(),
+                    "round {round}"
+                );
+            }
+            let ours: Vec<_> = ours.columns_of_unit_batches()?.collect();
+            let theirs: Vec<_> = theirs.columns_of_unit_batches()?.collect();
+            assert_eq!(ours.len(), 2);
+            assert_eq!(ours.len(), theirs.len());
+            for (ours, theirs) in ours.iter().zip(&theirs) {
+                assert_eq!(ours.descriptor, theirs.descriptor);
+                assert!(ours.list_array == theirs.list_array);
+            }
+            // Emptied: the next round starts afresh.
+            assert!(batch.coords.is_empty() && batch.labels.is_empty());
+        }
+        Ok(())
     }
 }
