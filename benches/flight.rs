@@ -8,7 +8,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hyperbeam::scenario::Scenario;
-use recorder::{McapRecorder, RecorderOptions, RerunRecorder};
+use recorder::{McapRecorder, RecordingOptions, RerunRecorder};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use structure::observer::{Fanout, FlightObserver};
@@ -18,15 +18,9 @@ fn run(scenario: &Scenario, integrator: IntegratorKind, observer: &mut dyn Fligh
     let mut config = scenario.file.analysis.clone();
     config.integrator = integrator;
     let model = scenario.model(None);
-    let summary = Simulation {
-        model: &model,
-        flight: &scenario.flight,
-        config: &config,
-        scenario_name: &scenario.name,
-        scenario_toml: &scenario.text,
-        fault: None,
-    }
-    .run(observer, &AtomicBool::new(false));
+    let summary = Simulation::new(&model, &scenario.flight, &config)
+        .scenario(&scenario.name, &scenario.text)
+        .run(observer, &AtomicBool::new(false));
     summary.final_log_growth
 }
 
@@ -44,7 +38,7 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("fast, MCAP + Rerun at default rates", |b| {
         b.iter(|| {
-            let options = RecorderOptions::default();
+            let options = RecordingOptions::default();
             let mut mcap =
                 McapRecorder::create(&dir.path().join("b.mcap"), options.clone()).expect("mcap");
             let mut rrd = RerunRecorder::save(&dir.path().join("b.rrd"), options).expect("rrd");

@@ -6,7 +6,6 @@
 
 pub mod commands;
 pub mod figures;
-pub mod run;
 
 /// Scenario files (the `scenario` crate).
 pub use scenario;

@@ -30,10 +30,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Modes(args) => commands::modes(&args),
-        Command::Sweep(args) => commands::sweep(&args),
-        Command::Flight(args) => commands::flight(&args),
-        Command::Run(args) => commands::run(&args),
+        Command::Modes(args) => args.run(),
+        Command::Sweep(args) => args.run(),
+        Command::Flight(args) => args.run(),
+        Command::Run(args) => args.run(),
         Command::Figures(args) => hyperbeam::figures::figures_command(&args),
     };
     match result {

@@ -126,18 +126,12 @@ impl Frozen {
     }
 }
 
-/// Bisection on [lo, hi] for the Mach where `event` starts (false at lo, true at hi), to 1e-12.
-fn bisect(mut lo: f64, mut hi: f64, event: impl Fn(f64) -> bool) -> f64 {
-    assert!(!event(lo) && event(hi), "no change of {lo}..{hi}");
-    while hi - lo > 1e-12 {
-        let mid = 0.5 * (lo + hi);
-        if event(mid) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    hi
+/// The Mach in [lo, hi] (≤ 7 wide) where `event` starts (false at lo, true at hi), to 1e-12:
+/// 43 halvings of the library's bisection.
+fn bisect(lo: f64, hi: f64, event: impl Fn(f64) -> bool) -> f64 {
+    structure::frozen::bisect(lo, hi, 43, |m| Ok::<_, std::convert::Infallible>(event(m)))
+        .unwrap_or_else(|never| match never {})
+        .unwrap_or_else(|| panic!("no change of {lo}..{hi}"))
 }
 
 /// The sweep's grid point START + k·STEP that first reaches `root` (the first point where an
@@ -249,11 +243,7 @@ fn modes_json_values_and_types() {
 fn sweep_summary_matches_bisection_of_the_frozen_analysis() {
     let (start, step, count) = (0.0, 0.05, 141);
     let k11 = |f: &FrozenModes| f.k_diagonal[0] <= 0.0;
-    let coalesced = |f: &FrozenModes| {
-        f.undamped.iter().any(|u| {
-            u.kind == ModeKind::Elastic && u.eigenvalue.im.abs() > 1e-9 * u.eigenvalue.norm()
-        })
-    };
+    let coalesced = FrozenModes::undamped_coalesced;
     for modes in [6usize, 2] {
         let v = json(&[
             "sweep",
@@ -314,17 +304,8 @@ fn sweep_summary_matches_bisection_of_the_frozen_analysis() {
             first_grid_point(start, step, root),
             "{what}: root {root}"
         );
-        // Growth: σ > 0 from the first v > 0 (DESIGN.md §9), so the first point after Ma 0.
-        let scale = |f: &FrozenModes| {
-            f.full
-                .iter()
-                .map(|m| m.eigenvalue.norm())
-                .fold(1.0, f64::max)
-        };
-        let root = bisect(0.0, step, |m| {
-            let f = frozen.at_mach(m);
-            f.max_growth_rate_1_s() > 1e-9 * scale(&f)
-        });
+        // Growth: σ > 0 from the first v > 0 (docs/model.md §9), so the first point after Ma 0.
+        let root = bisect(0.0, step, |m| frozen.at_mach(m).grows());
         assert_eq!(
             num(&summary["first_growth_mach"], "first_growth_mach"),
             first_grid_point(start, step, root),
@@ -852,7 +833,7 @@ fn no_mcap_and_no_rrd_write_only_the_other_file() {
     }
 }
 
-/// Bad scenario input (issue 7): exit code 2, one message naming the file, the line:column
+/// Bad scenario input: exit code 2, one message naming the file, the line:column
 /// where the parser knows it, the key and what was expected; nothing written to --out.
 #[test]
 fn bad_scenarios_exit_2_and_write_nothing() {
@@ -910,7 +891,7 @@ fn bad_scenarios_exit_2_and_write_nothing() {
     }
 }
 
-/// Bad vehicle files (issue 7): the same contract, with the vehicle file named in the message.
+/// Bad vehicle files: the same contract, with the vehicle file named in the message.
 #[test]
 fn bad_vehicles_exit_2_and_write_nothing() {
     let dir = tempfile::tempdir().expect("tempdir");

@@ -1,12 +1,12 @@
-//! The run's events against values found independently of the time loop (issue 11): the
+//! The run's events against values found independently of the time loop: the
 //! K(1,1) ≤ 0 instant and static divergence against zeros located directly in t from a
 //! closed-form flight, Mach milestones against v/a, and runs that show fuel burn, heating, the
 //! thermal lag and the US76 atmosphere reaching the loop.
 //!
 //! The independent side never calls the trajectory crate or `LoadState::from_flight`: the boost
-//! (DESIGN.md §7) is v = 200 t m/s, v̇ = 200 m/s², fuel 250.8 − 8.4 t kg/m on region `ab`,
+//! (docs/model.md §7) is v = 200 t m/s, v̇ = 200 m/s², fuel 250.8 − 8.4 t kg/m on region `ab`,
 //! Mach = v/a, and the thermal station weights are the hat functions of Mach (stations at Ma 2
-//! and 4, DESIGN.md §6), optionally through the first-order lag in closed form. Only the
+//! and 4, docs/model.md §6), optionally through the first-order lag in closed form. Only the
 //! structural assembly (`StructuralModel::assemble`), which the structure crate's own tests
 //! check, is shared with the run.
 //!
@@ -20,7 +20,7 @@ use common::root;
 use hyperbeam::scenario::Scenario;
 use nalgebra::DMatrix;
 use std::sync::atomic::AtomicBool;
-use structure::observer::{EventKind, FlightEvent, FlightObserver, ObserverError, ResponseSample};
+use structure::observer::{EventKind, FlightObserver, ObserverError, ResponseSample, RunEvent};
 use structure::simulation::{RunStatus, RunSummary, Simulation};
 use structure::{LoadState, StructuralModel};
 
@@ -28,7 +28,7 @@ use structure::{LoadState, StructuralModel};
 const DT_TRACK: f64 = 1e-3;
 /// Output interval of the boost scenario (response_rate_hz = 1000).
 const DT_OUT: f64 = 1e-3;
-/// The boost's acceleration (m/s²), fuel (kg/m) and burn rate (kg/(m·s)) (DESIGN.md §7).
+/// The boost's acceleration (m/s²), fuel (kg/m) and burn rate (kg/(m·s)) (docs/model.md §7).
 const ACCEL: f64 = 200.0;
 const FUEL0: f64 = 250.8;
 const BURN: f64 = 8.4;
@@ -49,7 +49,7 @@ struct Out {
 /// Keeps the events and a copy of each response sample's flight state.
 #[derive(Default)]
 struct Record {
-    events: Vec<FlightEvent>,
+    events: Vec<RunEvent>,
     samples: Vec<Out>,
 }
 
@@ -63,7 +63,7 @@ impl FlightObserver for Record {
         });
         Ok(())
     }
-    fn event(&mut self, e: &FlightEvent) -> Result<(), ObserverError> {
+    fn event(&mut self, e: &RunEvent) -> Result<(), ObserverError> {
         self.events.push(e.clone());
         Ok(())
     }
@@ -87,15 +87,9 @@ fn run(edits: &[(&str, &str)]) -> (Scenario, StructuralModel, RunSummary, Record
         .expect("valid variant of the boost");
     let model = scenario.model(None);
     let mut record = Record::default();
-    let summary = Simulation {
-        model: &model,
-        flight: &scenario.flight,
-        config: &scenario.file.analysis,
-        scenario_name: &scenario.name,
-        scenario_toml: &scenario.text,
-        fault: None,
-    }
-    .run(&mut record, &AtomicBool::new(false));
+    let summary = Simulation::new(&model, &scenario.flight, &scenario.file.analysis)
+        .scenario(&scenario.name, &scenario.text)
+        .run(&mut record, &AtomicBool::new(false));
     assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
     (scenario, model, summary, record)
 }
@@ -128,7 +122,7 @@ enum Heating {
     Lagged(f64),
 }
 
-/// Hat weights of stations Ma 2 and Ma 4 (ΔT = 0 at Ma 0, held beyond Ma 4), DESIGN.md §6.
+/// Hat weights of stations Ma 2 and Ma 4 (ΔT = 0 at Ma 0, held beyond Ma 4), docs/model.md §6.
 fn hat(mach: f64) -> [f64; 2] {
     if mach <= 2.0 {
         [mach / 2.0, 0.0]
@@ -265,7 +259,7 @@ fn stiffness_critical_instant_equals_the_zero_of_k11_and_burn_and_heating_reach_
     // The event carries the state at its time: Mach = 200 t/340 (1e-9: the flight's 1e-10).
     assert!((hit.mach - Boost::BASE.mach(hit.time_s)).abs() < 1e-9 * hit.mach);
     assert!((hit.speed_m_s - ACCEL * hit.time_s).abs() < 1e-9 * hit.speed_m_s);
-    let events: Vec<&FlightEvent> = record
+    let events: Vec<&RunEvent> = record
         .events
         .iter()
         .filter(|e| e.kind == EventKind::StiffnessCritical)
@@ -276,7 +270,7 @@ fn stiffness_critical_instant_equals_the_zero_of_k11_and_burn_and_heating_reach_
     // Mach milestones: Mach m at t = m·340/200 s; emitted at the first output sample with
     // floor(Mach) = m, so within one output interval after (and the Ma 6 at the very end
     // may or may not be announced: Mach equals 6 there up to the end search's round-off).
-    let milestones: Vec<&FlightEvent> = record
+    let milestones: Vec<&RunEvent> = record
         .events
         .iter()
         .filter(|e| e.kind == EventKind::MachMilestone)
@@ -485,7 +479,7 @@ fn us76_atmosphere_sets_mach_in_the_run() {
     // The weights are linear in Mach with slope ≤ 1/2: 5e-6 relative in a moves them by
     // ≤ 0.5·6·5e-6 = 1.5e-5; 3e-5. With 340 m/s they would differ by up to 0.3.
     assert!(worst_weight < 3e-5, "weights off by {worst_weight:e}");
-    let milestones: Vec<&FlightEvent> = record
+    let milestones: Vec<&RunEvent> = record
         .events
         .iter()
         .filter(|e| e.kind == EventKind::MachMilestone)

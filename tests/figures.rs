@@ -1,4 +1,4 @@
-//! `hyperbeam figures` end to end (issue 6): every figure is written as a valid PNG and SVG of
+//! `hyperbeam figures` end to end: every figure is written as a valid PNG and SVG of
 //! sensible size, and the numbers on the generated validation page are the ones the library
 //! computes — recomputed here from `structure` directly, formatted as the page formats them.
 
@@ -7,6 +7,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 use structure::basis::free_free_root;
+use structure::frozen::{first_divergence_speed, stiffness_zero_speed_m_s};
 use structure::reference::{PAPER_FUEL_KG_M, PAPER_SPEED_OF_SOUND_M_S, uniform_beam, x51a_load};
 use structure::{LoadState, ModelSwitches, StructuralModel, Vehicle, analyze};
 
@@ -89,41 +90,21 @@ fn check_svg(text: &str, name: &str) -> usize {
     drawn
 }
 
-/// K(1,1) is affine in v² at v̇ = 0: v_c = √(−a/b) from two assemblies (as the page computes it).
+/// The paper's critical Mach of K(1,1), from `structure` directly (the page takes it from the
+/// scenario file's model; this from the reference vehicle).
 fn critical_mach() -> f64 {
     let model = StructuralModel::new(&Vehicle::x51a(), ModelSwitches::default(), 6, vec![]);
-    let k11 = |v: f64| {
-        model
-            .assemble(&x51a_load(
-                v / PAPER_SPEED_OF_SOUND_M_S,
-                0.0,
-                PAPER_FUEL_KG_M,
-                vec![],
-            ))
-            .stiffness[(0, 0)]
-    };
-    let a = k11(0.0);
-    let b = (k11(1000.0) - a) / 1e6;
-    (-a / b).sqrt() / PAPER_SPEED_OF_SOUND_M_S
+    let base = x51a_load(0.0, 0.0, PAPER_FUEL_KG_M, vec![]);
+    stiffness_zero_speed_m_s(&model, &base, 0).expect("K(1,1) falls with speed")
+        / PAPER_SPEED_OF_SOUND_M_S
 }
 
+/// The uniform beam's divergence speed γ with `modes` modes, from `structure` directly.
 fn gamma_divergence(modes: usize) -> f64 {
     let model = StructuralModel::new(&uniform_beam(), ModelSwitches::default(), modes, vec![]);
-    let divergent = |gamma: f64| {
-        let load = LoadState {
-            speed_m_s: gamma,
-            ..Default::default()
-        };
-        analyze(&model.assemble(&load), 0, 0.0)
-            .expect("analysis")
-            .is_divergent()
-    };
-    let (mut lo, mut hi) = (5.0, 7.0);
-    for _ in 0..40 {
-        let mid = 0.5 * (lo + hi);
-        if divergent(mid) { hi = mid } else { lo = mid }
-    }
-    hi
+    first_divergence_speed(&model, &LoadState::default(), (5.0, 7.0), 40)
+        .expect("analysis")
+        .expect("bracketed")
 }
 
 fn row<'a>(page: &'a str, starts: &str) -> &'a str {

@@ -90,15 +90,9 @@ fn recorded_numbers_are_the_simulated_numbers() {
     let flight = scenario.flight.clone().with_end_s(1.0);
     let model = scenario.model(None);
     let mut both = Both::default();
-    let summary = Simulation {
-        model: &model,
-        flight: &flight,
-        config: &scenario.file.analysis,
-        scenario_name: &scenario.name,
-        scenario_toml: &scenario.text,
-        fault: None,
-    }
-    .run(&mut both, &AtomicBool::new(false));
+    let summary = Simulation::new(&model, &flight, &scenario.file.analysis)
+        .scenario(&scenario.name, &scenario.text)
+        .run(&mut both, &AtomicBool::new(false));
     for index in [0u64, 137, 500, 1000] {
         let sample = &both.response.samples[index as usize];
         assert_eq!(
@@ -208,8 +202,9 @@ fn interrupt_finalises_the_recordings() {
         .expect("JSON");
         assert_eq!(summary["status"], "interrupted", "{signal}");
         let t = summary["t_end_s"].as_f64().expect("t_end_s");
-        // The signal came once a chunk was on disk, which can be as early as the first sample.
-        assert!(t > 0.0 && t < 10.2, "{signal}: {t}");
+        // The signal came once a chunk was on disk, which can be before the loop's first check
+        // of the flag, at the sample t = 0 (the first chunk holds what `start` wrote).
+        assert!((0.0..10.2).contains(&t), "{signal}: {t}");
         let mcap_path = dir.path().join("flight.mcap");
         let bytes = std::fs::read(&mcap_path).expect("mcap");
         let info = mcap::Summary::read(&bytes)

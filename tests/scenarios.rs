@@ -26,7 +26,7 @@ fn every_scenario_loads() {
 }
 
 /// The boost reaches Ma 6 (2040 m/s at 340 m/s) at t = 10.2 s; the mass-loss case burns a and b
-/// out at 250.8/8.4 s (DESIGN.md §7).
+/// out at 250.8/8.4 s (docs/model.md §7).
 #[test]
 fn paper_scenarios_have_the_paper_timings() {
     let boost =

@@ -1,5 +1,6 @@
-//! Time-domain validation (issue 4): the fast Magnus integrator against closed forms and the
-//! Dop853 reference.
+//! Time-domain validation: the fast Magnus integrator against closed forms and the Dop853
+//! reference. Guards against a wrong step control, a wrong order, a wrong normalisation of g
+//! and an integrator that drifts from the reference.
 
 mod common;
 

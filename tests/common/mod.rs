@@ -65,15 +65,9 @@ pub fn run_collect(
     };
     let model = scenario.model(Some(config.modes));
     let mut collect = Collect::default();
-    let summary = Simulation {
-        model: &model,
-        flight: &flight,
-        config: &config,
-        scenario_name: &scenario.name,
-        scenario_toml: &scenario.text,
-        fault: None,
-    }
-    .run(&mut collect, &AtomicBool::new(false));
+    let summary = Simulation::new(&model, &flight, &config)
+        .scenario(&scenario.name, &scenario.text)
+        .run(&mut collect, &AtomicBool::new(false));
     (summary, collect.samples)
 }
 

@@ -10,15 +10,16 @@
 //! measurement for a 2-core machine that is noisy anyway.
 
 use nalgebra::DVector;
-use recorder::{McapRecorder, RecorderOptions, RerunRecorder};
+use recorder::{McapRecorder, RecordingOptions, RerunRecorder};
 use std::path::Path;
 use std::time::Instant;
 use structure::basis::{Basis, BasisKind};
 use structure::modal::{C64, ModeKind};
 use structure::observer::{
-    EventKind, Fanout, FlightEvent, FlightObserver, ModesSample, ResponseSample, RunContext,
-    TrackedMode,
+    EventKind, Fanout, FlightObserver, ModesSample, ResponseSample, RunContext, RunEvent,
 };
+use structure::simulation::{AnalysisConfig, RunSummary};
+use structure::tracking::TrackedMode;
 use structure::vehicle::Vehicle;
 use trajectory::FlightState;
 
@@ -164,7 +165,7 @@ impl Flight {
             let t_s = index as f64 / RATE_HZ;
             if index % 1000 == 500 {
                 observer
-                    .event(&FlightEvent {
+                    .event(&RunEvent {
                         t_s,
                         mach: scratch.state.mach,
                         speed_m_s: scratch.state.speed_m_s,
@@ -183,6 +184,7 @@ impl Flight {
                     modes: &scratch.modes,
                     k_diagonal: &scratch.k_diagonal,
                     m_diagonal: &scratch.m_diagonal,
+                    frozen_log_growth: 0.0,
                 })
                 .expect("modes");
             observer
@@ -199,7 +201,7 @@ impl Flight {
                 .expect("response");
         }
         observer
-            .finish(&serde_json::json!({ "scenario": "bench", "t_end_s": self.t_end_s }))
+            .finish(&RunSummary::new(&AnalysisConfig::default(), self.t_end_s))
             .expect("finish");
     }
 }
@@ -313,7 +315,7 @@ fn main() {
         .map(|_| measure(|| flight.drive(&mut Nothing)))
         .collect();
     let baseline = summarise("samples", &baseline, Cost::default(), seconds);
-    let options = RecorderOptions::default();
+    let options = RecordingOptions::default();
     let mcap = || {
         let mut mcap = McapRecorder::create(&mcap_path, options.clone()).expect("mcap");
         flight.drive(&mut mcap);

@@ -7,7 +7,7 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use recorder::{McapRecorder, RecorderOptions, RerunRecorder};
+use recorder::{McapRecorder, RecordingOptions, RerunRecorder};
 use std::time::Instant;
 use structure::observer::FlightObserver;
 
@@ -22,9 +22,9 @@ fn main() -> anyhow::Result<()> {
         .next()
         .map_or_else(std::env::temp_dir, std::path::PathBuf::from);
     std::fs::create_dir_all(&out)?;
-    let options = RecorderOptions {
+    let options = RecordingOptions {
         beam_rate_hz: args.next().map_or(Ok(1000.0), |s| s.parse())?,
-        ..RecorderOptions::default()
+        ..RecordingOptions::default()
     };
     let flight = common::Synthetic::new(seconds);
     let samples = flight.response_samples();

@@ -8,7 +8,7 @@ pub enum RecorderError {
     /// A sampling option is not a positive finite number (or a count is zero).
     #[error("recorder option `{name}` = {value} is invalid: {reason}")]
     InvalidOption {
-        /// Option name, as in [`crate::RecorderOptions`].
+        /// Option name, as in [`crate::RecordingOptions`].
         name: &'static str,
         /// The value given.
         value: f64,
@@ -80,4 +80,14 @@ pub enum RecorderError {
         /// The method called.
         call: &'static str,
     },
+}
+
+impl From<scenario::InvalidRecordingOption> for RecorderError {
+    fn from(e: scenario::InvalidRecordingOption) -> Self {
+        Self::InvalidOption {
+            name: e.name,
+            value: e.value,
+            reason: e.reason,
+        }
+    }
 }

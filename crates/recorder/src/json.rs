@@ -327,7 +327,7 @@ mod tests {
         KeyValuePair, LineStrip, NamedValues, Point3, SceneEntity, SceneUpdate, TextPrimitive,
     };
     use structure::modal::{C64, ModeKind};
-    use structure::observer::TrackedMode;
+    use structure::tracking::TrackedMode;
 
     /// Awkward floats: signed zeros, subnormals, extremes, non-finite (→ null), long digits.
     const F64S: [f64; 14] = [

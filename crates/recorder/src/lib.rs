@@ -20,7 +20,7 @@
 //!
 //! ## Sampling
 //!
-//! [`RecorderOptions`]: the recorders keep every k-th sample by index (k = round(source rate /
+//! [`RecordingOptions`]: the recorders keep every k-th sample by index (k = round(source rate /
 //! wanted rate), at least 1). Defaults: response, flight state and beam at 1 kHz, temperature field
 //! at 100 Hz, modes at every tracking instant.
 //!
@@ -74,13 +74,13 @@ pub use mcap_recorder::{
     ATTACHMENT_SCENARIO, ATTACHMENT_SUMMARY, METADATA_RUN, METADATA_SUMMARY, McapRecorder,
     TOPIC_BEAM, TOPIC_EVENTS, TOPIC_FLIGHT_STATE, TOPIC_MODES, TOPIC_RESPONSE, TOPIC_TEMPERATURE,
 };
-pub use options::RecorderOptions;
 pub use rerun_recorder::{
     APPLICATION_ID, ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE,
     ENTITY_LOG_GROWTH, ENTITY_Q, ENTITY_Q_DOT, ENTITY_SCENARIO, ENTITY_SUMMARY,
     ENTITY_TEMPERATURE_PROFILE, FLIGHT_SCALARS, MODE_SCALARS, RerunRecorder, TIMELINE, fuel_entity,
     mode_entity, shape_entity,
 };
+pub use scenario::RecordingOptions;
 
 /// All MCAP topics, in the order their channels are registered.
 pub const TOPICS: [&str; 6] = [

@@ -1,14 +1,15 @@
 //! [`McapRecorder`]: the flight as an MCAP file with JSON messages and JSON Schemas.
 
 use crate::RecorderError;
+use crate::RecordingOptions;
 use crate::beam::BeamGrid;
 use crate::json::{self, BeamJson, LineEntity};
 use crate::messages::{
     AXIS_RGB, Color, DEFLECTION_RGB, FlightStateMsg, LOG_INFO, LOG_WARNING, LineStrip, LogMsg,
     MODE_RGB, ModesMsg, NamedValues, Point3, ResponseMsg, SceneEntity, SceneUpdate, TemperatureMsg,
-    TemperatureStats, Time, event_is_warning, event_kind_name,
+    TemperatureStats, Time, event_is_warning, event_kind_name, write_mode_label,
 };
-use crate::options::{Decimator, RecorderOptions, index_to_ns, seconds_to_ns};
+use crate::options::{Decimator, index_to_ns, seconds_to_ns};
 use crate::schemas;
 use crate::writer_thread::{McapWriter, Stopped, WriterThread};
 use mcap::records::{MessageHeader, Metadata};
@@ -21,8 +22,9 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use structure::observer::{
-    FlightEvent, FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext,
+    FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext, RunEvent,
 };
+use structure::simulation::RunSummary;
 
 /// Topic of the flight state (t, v, v̇, Mach, altitude, fuel per region, T min/mean/max).
 pub const TOPIC_FLIGHT_STATE: &str = "/flight/state";
@@ -71,8 +73,8 @@ struct Channels {
     events: Channel,
 }
 
-/// What `start` learnt about the run.
-struct Run {
+/// One recording between `start` and `finish`: its channels, clocks and reused buffers.
+struct McapSession {
     channels: Channels,
     response_rate_hz: f64,
     tracking_rate_hz: f64,
@@ -104,7 +106,7 @@ struct Run {
 /// kept).
 ///
 /// JSON messages with a JSON Schema per channel, zstd-compressed chunks, and on finish the
-/// summary section with message and chunk indexes. Every [`RecorderOptions::flush_interval_s`]
+/// summary section with message and chunk indexes. Every [`RecordingOptions::flush_interval_s`]
 /// of simulation time the current chunk is closed and the file flushed, so a killed run leaves a
 /// readable file up to that point. Log time = publish time = simulation time (integer ns, from
 /// the sample index); no wall-clock value enters the file, so two recordings of the same samples
@@ -116,18 +118,18 @@ struct Run {
 /// write error comes back from the next flush, at the latest from `finish`.
 pub struct McapRecorder {
     path: PathBuf,
-    options: RecorderOptions,
+    options: RecordingOptions,
     /// The writer when it is on this thread: before the first sample and after the last (or
     /// when no thread could be started, or after the thread stopped on an error).
     writer: Option<McapWriter>,
     /// The writer thread, between `start` and `finish`.
     thread: Option<WriterThread<BufWriter<File>>>,
-    run: Option<Run>,
+    run: Option<McapSession>,
 }
 
 impl McapRecorder {
     /// Creates (truncates) the file and writes the MCAP header.
-    pub fn create(path: &Path, options: RecorderOptions) -> Result<Self, RecorderError> {
+    pub fn create(path: &Path, options: RecordingOptions) -> Result<Self, RecorderError> {
         options.validate()?;
         let file = File::create(path).map_err(|source| RecorderError::Io {
             path: path.to_owned(),
@@ -272,7 +274,7 @@ impl McapRecorder {
         let flush_interval_ns = seconds_to_ns(self.options.flush_interval_s).max(1);
         let grid = BeamGrid::new(context.basis, self.options.beam_points);
         let beam = BeamJson::new(&grid.x_m, label_x(&grid), DEFLECTION_RGB, &MODE_RGB);
-        self.run = Some(Run {
+        self.run = Some(McapSession {
             channels,
             response_rate_hz: context.response_rate_hz,
             tracking_rate_hz: context.tracking_rate_hz,
@@ -322,7 +324,7 @@ impl McapRecorder {
                 vec![],
             )])
         };
-        self.write(Which::Beam, 0, &axis)?;
+        self.write(Topic::Beam, 0, &axis)?;
         // Attachment and metadata close the first chunk (which holds schemas, channels, axis).
         let writer = self.writer.as_mut().ok_or(RecorderError::NotRecording {
             destination: path.display().to_string(),
@@ -376,7 +378,7 @@ impl McapRecorder {
         Ok(())
     }
 
-    fn run_mut(&mut self, call: &'static str) -> Result<&mut Run, RecorderError> {
+    fn run_mut(&mut self, call: &'static str) -> Result<&mut McapSession, RecorderError> {
         let Self { run, path, .. } = self;
         run.as_mut().ok_or_else(|| RecorderError::NotRecording {
             destination: path.display().to_string(),
@@ -420,7 +422,7 @@ impl McapRecorder {
     /// A message encoded with serde_json (the rare ones: the axis, events).
     fn write<T: Serialize>(
         &mut self,
-        which: Which,
+        which: Topic,
         log_ns: u64,
         message: &T,
     ) -> Result<(), RecorderError> {
@@ -431,9 +433,9 @@ impl McapRecorder {
     /// run's scratch space.
     fn write_with(
         &mut self,
-        which: Which,
+        which: Topic,
         log_ns: u64,
-        encode: impl FnOnce(&mut Vec<u8>, &mut Run) -> Result<(), serde_json::Error>,
+        encode: impl FnOnce(&mut Vec<u8>, &mut McapSession) -> Result<(), serde_json::Error>,
     ) -> Result<(), RecorderError> {
         let path = &self.path;
         let not_recording = || RecorderError::NotRecording {
@@ -500,7 +502,7 @@ impl McapRecorder {
                 mean_k: 0.0,
                 max_k: 0.0,
             });
-            self.write_with(Which::FlightState, log_ns, |out, run| {
+            self.write_with(Topic::FlightState, log_ns, |out, run| {
                 let state = FlightStateMsg {
                     t_s: sample.t_s,
                     index: sample.index,
@@ -530,13 +532,13 @@ impl McapRecorder {
                 q: sample.q,
                 q_dot: sample.q_dot,
             };
-            self.write_with(Which::Response, log_ns, |out, _| {
+            self.write_with(Topic::Response, log_ns, |out, _| {
                 json::response(out, &response);
                 Ok(())
             })?;
         }
         if keep_temperature && !sample.temperature_k.is_empty() {
-            self.write_with(Which::Temperature, log_ns, |out, run| {
+            self.write_with(Topic::Temperature, log_ns, |out, run| {
                 let message = TemperatureMsg {
                     t_s: sample.t_s,
                     index: sample.index,
@@ -548,7 +550,7 @@ impl McapRecorder {
             })?;
         }
         if keep_beam {
-            self.write_with(Which::Beam, log_ns, |out, run| {
+            self.write_with(Topic::Beam, log_ns, |out, run| {
                 run.grid.deflection(sample.q, &mut run.line);
                 run.value.clear();
                 let _ = write!(run.value, "{}", sample.log_growth);
@@ -594,14 +596,14 @@ impl McapRecorder {
             k_diagonal: sample.k_diagonal,
             m_diagonal: sample.m_diagonal,
         };
-        self.write_with(Which::Modes, log_ns, |out, _| {
+        self.write_with(Topic::Modes, log_ns, |out, _| {
             json::modes(out, &message);
             Ok(())
         })?;
         if shapes == 0 || sample.modes.is_empty() {
             return Ok(());
         }
-        self.write_with(Which::Beam, log_ns, |out, run| {
+        self.write_with(Topic::Beam, log_ns, |out, run| {
             BeamJson::begin_update(out);
             for (slot, mode) in sample.modes.iter().take(shapes).enumerate() {
                 run.grid.mode_shape(mode.shape.as_slice(), &mut run.line);
@@ -637,7 +639,7 @@ impl McapRecorder {
         })
     }
 
-    fn record_event(&mut self, event: &FlightEvent) -> Result<(), RecorderError> {
+    fn record_event(&mut self, event: &RunEvent) -> Result<(), RecorderError> {
         self.run_mut("event")?;
         let log_ns = seconds_to_ns(event.t_s);
         let message = LogMsg {
@@ -652,7 +654,7 @@ impl McapRecorder {
             file: "",
             line: 0,
         };
-        self.write(Which::Events, log_ns, &message)
+        self.write(Topic::Events, log_ns, &message)
     }
 
     fn end(&mut self, summary: &serde_json::Value) -> Result<(), RecorderError> {
@@ -729,7 +731,7 @@ fn next_header(channel: &mut Channel, log_ns: u64) -> MessageHeader {
 
 /// After a message at `log_ns`: whether the chunk is to be closed and the file flushed now
 /// (the flush interval has passed), advancing the flush clock if so.
-fn flush_due(run: &mut Run, log_ns: u64) -> bool {
+fn flush_due(run: &mut McapSession, log_ns: u64) -> bool {
     run.last_log_ns = run.last_log_ns.max(log_ns);
     if log_ns >= run.next_flush_ns {
         run.next_flush_ns = (log_ns / run.flush_interval_ns + 1) * run.flush_interval_ns;
@@ -744,8 +746,8 @@ fn flush_due(run: &mut Run, log_ns: u64) -> bool {
 fn write_message(
     path: &Path,
     writer: &mut McapWriter,
-    run: &mut Run,
-    which: Which,
+    run: &mut McapSession,
+    which: Topic,
     log_ns: u64,
     data: &[u8],
 ) -> Result<(), RecorderError> {
@@ -770,17 +772,9 @@ fn label_x(grid: &BeamGrid) -> f64 {
     grid.length_m * 1.02
 }
 
-/// The label of a drawn mode shape.
-pub(crate) fn write_mode_label(out: &mut String, mode: &structure::observer::TrackedMode) {
-    let _ = write!(
-        out,
-        "mode {}: {:.2} Hz, σ = {:.3} 1/s",
-        mode.mode, mode.frequency_hz, mode.growth_rate_1_s
-    );
-}
-
+/// The channel a message goes to.
 #[derive(Clone, Copy)]
-enum Which {
+enum Topic {
     FlightState,
     Temperature,
     Response,
@@ -789,15 +783,15 @@ enum Which {
     Events,
 }
 
-impl Which {
+impl Topic {
     fn channel(self, channels: &mut Channels) -> &mut Channel {
         match self {
-            Which::FlightState => &mut channels.flight_state,
-            Which::Temperature => &mut channels.temperature,
-            Which::Response => &mut channels.response,
-            Which::Modes => &mut channels.modes,
-            Which::Beam => &mut channels.beam,
-            Which::Events => &mut channels.events,
+            Topic::FlightState => &mut channels.flight_state,
+            Topic::Temperature => &mut channels.temperature,
+            Topic::Response => &mut channels.response,
+            Topic::Modes => &mut channels.modes,
+            Topic::Beam => &mut channels.beam,
+            Topic::Events => &mut channels.events,
         }
     }
 }
@@ -825,11 +819,11 @@ impl FlightObserver for McapRecorder {
         Ok(self.record_modes(sample)?)
     }
 
-    fn event(&mut self, event: &FlightEvent) -> Result<(), ObserverError> {
+    fn event(&mut self, event: &RunEvent) -> Result<(), ObserverError> {
         Ok(self.record_event(event)?)
     }
 
-    fn finish(&mut self, summary: &serde_json::Value) -> Result<(), ObserverError> {
-        Ok(self.end(summary)?)
+    fn finish(&mut self, summary: &RunSummary) -> Result<(), ObserverError> {
+        Ok(self.end(&summary.recorded_json())?)
     }
 }

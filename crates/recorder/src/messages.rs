@@ -2,7 +2,9 @@
 
 use serde::Serialize;
 use serde::ser::SerializeMap;
-use structure::observer::{EventKind, TrackedMode};
+use std::fmt::Write as _;
+use structure::observer::EventKind;
+use structure::tracking::TrackedMode;
 
 /// Temperature statistics over the stations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -341,4 +343,13 @@ pub(crate) const MODE_RGB: [[u8; 3]; 6] = [
 /// Colour of drawn mode `mode` (1-based).
 pub(crate) fn mode_rgb(mode: usize) -> [u8; 3] {
     MODE_RGB[mode.saturating_sub(1) % MODE_RGB.len()]
+}
+
+/// The label of a drawn mode shape.
+pub(crate) fn write_mode_label(out: &mut String, mode: &TrackedMode) {
+    let _ = write!(
+        out,
+        "mode {}: {:.2} Hz, σ = {:.3} 1/s",
+        mode.mode, mode.frequency_hz, mode.growth_rate_1_s
+    );
 }

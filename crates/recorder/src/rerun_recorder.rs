@@ -1,12 +1,13 @@
 //! [`RerunRecorder`]: the flight as a Rerun recording (`.rrd` file and/or a live viewer).
 
 use crate::RecorderError;
+use crate::RecordingOptions;
 use crate::beam::BeamGrid;
-use crate::mcap_recorder::write_mode_label;
 use crate::messages::{
     AXIS_RGB, DEFLECTION_RGB, TemperatureStats, event_is_warning, event_kind_name, mode_rgb,
+    write_mode_label,
 };
-use crate::options::{Decimator, RecorderOptions, index_to_ns, seconds_to_ns};
+use crate::options::{Decimator, index_to_ns, seconds_to_ns};
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs,
     TextDocumentView, TextLogView, TimeSeriesView, Vertical,
@@ -17,8 +18,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Duration;
 use structure::observer::{
-    FlightEvent, FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext,
+    FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext, RunEvent,
 };
+use structure::simulation::RunSummary;
 
 /// Application id of every hyperbeam recording.
 pub const APPLICATION_ID: &str = "hyperbeam";
@@ -353,8 +355,8 @@ fn serialization(destination: &str, source: rerun::SerializationError) -> Record
     }
 }
 
-/// What `start` learnt about the run.
-struct Run {
+/// One recording between `start` and `finish`: its clocks and the column batches.
+struct RerunSession {
     response_rate_hz: f64,
     tracking_rate_hz: f64,
     response_keep: Decimator,
@@ -379,16 +381,16 @@ struct Run {
 /// Everything is on the [`TIMELINE`] (`flight_time`, simulation time); the wall-clock
 /// `log_time` timeline is disabled and the stream is built with `.enabled(true)`, so the
 /// `RERUN=off` environment variable cannot silently turn it off. Scalars, line strips and the
-/// T(x) bar charts are buffered up to [`RecorderOptions::batch_rows`] rows per entity and sent
+/// T(x) bar charts are buffered up to [`RecordingOptions::batch_rows`] rows per entity and sent
 /// with `send_columns` (the bar charts together with the flight state); memory stays bounded. A blueprint (frequencies, growth rates, g(t), beam, flight
 /// state, event log, scenario) is sent on `start`. On `finish` the buffers are sent, the stream is
 /// flushed (blocking) and dropped, so the `.rrd` has its footer.
 pub struct RerunRecorder {
     destination: String,
     live_viewer: bool,
-    options: RecorderOptions,
+    options: RecordingOptions,
     stream: Option<RecordingStream>,
-    run: Option<Run>,
+    run: Option<RerunSession>,
 }
 
 fn builder() -> RecordingStreamBuilder {
@@ -401,7 +403,7 @@ fn builder() -> RecordingStreamBuilder {
 
 impl RerunRecorder {
     /// Records to an `.rrd` file at `path`.
-    pub fn save(path: &Path, options: RecorderOptions) -> Result<Self, RecorderError> {
+    pub fn save(path: &Path, options: RecordingOptions) -> Result<Self, RecorderError> {
         options.validate()?;
         let destination = format!("file {}", path.display());
         let stream = builder()
@@ -412,7 +414,7 @@ impl RerunRecorder {
 
     /// Streams to a running viewer over gRPC, e.g. `rerun+http://127.0.0.1:9876/proxy`
     /// (what `rerun` listens on by default).
-    pub fn connect(url: &str, options: RecorderOptions) -> Result<Self, RecorderError> {
+    pub fn connect(url: &str, options: RecordingOptions) -> Result<Self, RecorderError> {
         options.validate()?;
         let destination = format!("viewer {url}");
         let stream = builder()
@@ -425,7 +427,7 @@ impl RerunRecorder {
     pub fn save_and_connect(
         path: &Path,
         url: &str,
-        options: RecorderOptions,
+        options: RecordingOptions,
     ) -> Result<Self, RecorderError> {
         options.validate()?;
         let destination = format!("file {} and viewer {url}", path.display());
@@ -444,7 +446,7 @@ impl RerunRecorder {
         stream: RecordingStream,
         destination: String,
         live_viewer: bool,
-        options: RecorderOptions,
+        options: RecordingOptions,
     ) -> Self {
         stream.set_log_time_enabled(false);
         stream.set_log_tick_enabled(false);
@@ -462,7 +464,10 @@ impl RerunRecorder {
         &self.destination
     }
 
-    fn parts(&mut self, call: &'static str) -> Result<(&RecordingStream, &mut Run), RecorderError> {
+    fn parts(
+        &mut self,
+        call: &'static str,
+    ) -> Result<(&RecordingStream, &mut RerunSession), RecorderError> {
         match (self.stream.as_ref(), self.run.as_mut()) {
             (Some(stream), Some(run)) => Ok((stream, run)),
             _ => Err(RecorderError::NotRecording {
@@ -587,7 +592,7 @@ impl RerunRecorder {
             basis_columns.push((format!("/basis/{j}/m_jj"), 1));
         }
 
-        self.run = Some(Run {
+        self.run = Some(RerunSession {
             response_rate_hz: context.response_rate_hz,
             tracking_rate_hz: context.tracking_rate_hz,
             response_keep: Decimator::new(context.response_rate_hz, Some(options.response_rate_hz)),
@@ -753,7 +758,7 @@ impl RerunRecorder {
         Ok(())
     }
 
-    fn record_event(&mut self, event: &FlightEvent) -> Result<(), RecorderError> {
+    fn record_event(&mut self, event: &RunEvent) -> Result<(), RecorderError> {
         let destination = self.destination.clone();
         let (rec, _) = self.parts("event")?;
         rec.set_time(
@@ -915,12 +920,12 @@ impl FlightObserver for RerunRecorder {
         Ok(self.record_modes(sample)?)
     }
 
-    fn event(&mut self, event: &FlightEvent) -> Result<(), ObserverError> {
+    fn event(&mut self, event: &RunEvent) -> Result<(), ObserverError> {
         Ok(self.record_event(event)?)
     }
 
-    fn finish(&mut self, summary: &serde_json::Value) -> Result<(), ObserverError> {
-        Ok(self.end(summary)?)
+    fn finish(&mut self, summary: &RunSummary) -> Result<(), ObserverError> {
+        Ok(self.end(&summary.recorded_json())?)
     }
 }
 

@@ -7,7 +7,7 @@ mod common;
 
 use anyhow::{Context, Result, bail};
 use common::Synthetic;
-use recorder::{McapRecorder, RecorderOptions, RerunRecorder};
+use recorder::{McapRecorder, RecordingOptions, RerunRecorder};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -49,7 +49,7 @@ fn python_mcap_reader_and_pymcap_cli_doctor() -> Result<()> {
     let dir = tempfile::tempdir()?;
     let path = dir.path().join("flight.mcap");
     let flight = Synthetic::new(2.0);
-    let mut mcap = McapRecorder::create(&path, RecorderOptions::default())?;
+    let mut mcap = McapRecorder::create(&path, RecordingOptions::default())?;
     common::drive(&mut mcap, &flight).map_err(|e| anyhow::anyhow!("{e}"))?;
 
     let response = flight.response_samples().div_ceil(2);
@@ -110,9 +110,9 @@ fn rerun_cli_verifies_and_lists_the_entities() -> Result<()> {
     let path = dir.path().join("flight.rrd");
     let flight = Synthetic::new(1.5);
     // Small batches: several send_columns chunks per entity.
-    let options = RecorderOptions {
+    let options = RecordingOptions {
         batch_rows: 400,
-        ..RecorderOptions::default()
+        ..RecordingOptions::default()
     };
     let mut rrd = RerunRecorder::save(&path, options)?;
     common::drive(&mut rrd, &flight).map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -5,14 +5,14 @@ mod common;
 
 use anyhow::{Context, Result, bail};
 use common::{MODES, RESPONSE_RATE_HZ, Synthetic, TRACKING_RATE_HZ};
-use recorder::{McapRecorder, RecorderOptions, TOPICS};
+use recorder::{McapRecorder, RecordingOptions, TOPICS};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
 use structure::observer::FlightObserver;
 
 fn record(path: &Path, flight: &Synthetic) -> Result<()> {
-    let mut mcap = McapRecorder::create(path, RecorderOptions::default())?;
+    let mut mcap = McapRecorder::create(path, RecordingOptions::default())?;
     common::drive(&mut mcap, flight).map_err(|e| anyhow::anyhow!("{e}"))?;
     Ok(())
 }
@@ -201,7 +201,7 @@ fn round_trip_numbers_counts_schemas_attachments() -> Result<()> {
         common::SCENARIO_TOML.as_bytes()
     );
     let summary_json: Value = serde_json::from_slice(&attachments["summary.json"])?;
-    assert_eq!(summary_json["onset"]["t_s"], 1.0);
+    assert_eq!(summary_json["onset"]["time_s"], 1.0);
     let metadata: BTreeMap<String, BTreeMap<String, String>> = summary
         .metadata_indexes
         .iter()
@@ -212,7 +212,7 @@ fn round_trip_numbers_counts_schemas_attachments() -> Result<()> {
         .collect::<Result<_, mcap::McapError>>()?;
     assert_eq!(metadata["hyperbeam.run"]["scenario_name"], "synthetic");
     assert_eq!(metadata["hyperbeam.run"]["basis_functions"], "6");
-    assert_eq!(metadata["hyperbeam.summary"]["scenario"], "synthetic");
+    assert_eq!(metadata["hyperbeam.summary"]["status"], "completed");
     Ok(())
 }
 
@@ -299,7 +299,7 @@ fn killed_run_is_readable_up_to_the_last_flush() -> Result<()> {
     let dir = tempfile::tempdir()?;
     let path = dir.path().join("killed.mcap");
     let flight = Synthetic::new(1.6);
-    let mut mcap = McapRecorder::create(&path, RecorderOptions::default())?;
+    let mut mcap = McapRecorder::create(&path, RecordingOptions::default())?;
     // Drive the first 1.6 s without finish; then leak the recorder so nothing more is written.
     struct NoFinish<'a>(&'a mut McapRecorder);
     impl FlightObserver for NoFinish<'_> {
@@ -323,7 +323,7 @@ fn killed_run_is_readable_up_to_the_last_flush() -> Result<()> {
         }
         fn event(
             &mut self,
-            e: &structure::observer::FlightEvent,
+            e: &structure::observer::RunEvent,
         ) -> Result<(), structure::observer::ObserverError> {
             self.0.event(e)
         }
@@ -360,7 +360,7 @@ fn killed_run_is_readable_up_to_the_last_flush() -> Result<()> {
 fn samples_outside_start_finish_are_errors_and_finish_alone_is_a_valid_file() -> Result<()> {
     let dir = tempfile::tempdir()?;
     let path = dir.path().join("empty.mcap");
-    let mut mcap = McapRecorder::create(&path, RecorderOptions::default())?;
+    let mut mcap = McapRecorder::create(&path, RecordingOptions::default())?;
     let flight = Synthetic::new(0.01);
     let state = common::flight_state(0.0, 2);
     let q = common::q(0.0);
@@ -379,9 +379,9 @@ fn samples_outside_start_finish_are_errors_and_finish_alone_is_a_valid_file() ->
         .err()
         .context("response before start must fail")?;
     assert!(err.to_string().contains("empty.mcap"), "{err}");
-    mcap.finish(&Value::Null)
+    mcap.finish(&common::summary(0.0))
         .map_err(|e| anyhow::anyhow!("{e}"))?;
-    mcap.finish(&Value::Null)
+    mcap.finish(&common::summary(0.0))
         .map_err(|e| anyhow::anyhow!("{e}"))?; // twice is fine
     let bytes = std::fs::read(&path)?;
     let summary = mcap::Summary::read(&bytes)?.context("summary")?;
@@ -390,7 +390,7 @@ fn samples_outside_start_finish_are_errors_and_finish_alone_is_a_valid_file() ->
 
     let bad = McapRecorder::create(
         &dir.path().join("no/such/dir/x.mcap"),
-        RecorderOptions::default(),
+        RecordingOptions::default(),
     );
     let err = bad.err().context("missing directory must fail")?;
     assert!(err.to_string().contains("no/such/dir/x.mcap"), "{err}");

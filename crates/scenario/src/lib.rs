@@ -3,7 +3,11 @@
 //! Relative paths inside a scenario (vehicle file, thermal tables) are resolved against the
 //! scenario file's own directory, so a scenario runs from any working directory.
 
-use anyhow::{Context, Result, bail};
+mod error;
+mod recording;
+
+pub use error::ScenarioError;
+pub use recording::{InvalidRecordingOption, RecordingOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use structure::simulation::AnalysisConfig;
@@ -54,18 +58,22 @@ pub struct Scenario {
     pub vehicle: Vehicle,
     /// The flight.
     pub flight: Flight,
+    /// `[analysis.recording]`, validated.
+    pub recording: RecordingOptions,
 }
 
 impl Scenario {
     /// Read, parse and validate a scenario.
-    pub fn load(path: &Path) -> Result<Self> {
-        let cannot_read = |e| anyhow::anyhow!("{}: cannot read scenario: {e}", path.display());
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let cannot_read = |cause| ScenarioError::Read {
+            file: path.to_path_buf(),
+            cause,
+        };
         // Regular files only: a device (/dev/zero) would be read until memory runs out.
         if !std::fs::metadata(path).map_err(cannot_read)?.is_file() {
-            bail!(
-                "{}: cannot read scenario: not a regular file; expected a scenario TOML file",
-                path.display()
-            );
+            return Err(ScenarioError::NotAFile {
+                file: path.to_path_buf(),
+            });
         }
         let text = std::fs::read_to_string(path).map_err(cannot_read)?;
         Self::from_text(text, path)
@@ -73,25 +81,38 @@ impl Scenario {
 
     /// Parse and validate scenario `text` as if read from `path` (relative paths inside it are
     /// resolved against `path`'s directory).
-    pub fn from_text(text: String, path: &Path) -> Result<Self> {
-        let file: ScenarioFile =
-            toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    pub fn from_text(text: String, path: &Path) -> Result<Self, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let vehicle = match (&file.vehicle.file, &file.vehicle.inline) {
-            (Some(f), None) => Vehicle::from_file(&base.join(f)).with_context(|| {
-                format!(
-                    "{}: `vehicle.file` = {:?}",
-                    path.display(),
-                    f.display().to_string()
-                )
-            })?,
+            (Some(f), None) => {
+                Vehicle::from_file(&base.join(f)).map_err(|cause| ScenarioError::VehicleFile {
+                    file: path.to_path_buf(),
+                    vehicle: f.display().to_string(),
+                    cause: Box::new(cause),
+                })?
+            }
             (None, Some(inline)) => Vehicle::from_config(inline, path)?,
-            _ => bail!(
-                "{}: `vehicle`: expected exactly one of `file = \"...\"` or a `[vehicle.inline]` table",
-                path.display()
-            ),
+            _ => {
+                return Err(ScenarioError::VehicleChoice {
+                    file: path.to_path_buf(),
+                });
+            }
         };
         file.analysis.validate(path)?;
+        let recording = toml::from_str::<recording::RecordingOnly>(&text)
+            .map_err(|e| ScenarioError::Parse {
+                file: path.to_path_buf(),
+                message: e.to_string(),
+            })?
+            .options();
+        recording.validate().map_err(|e| ScenarioError::Recording {
+            file: path.to_path_buf(),
+            option: e,
+        })?;
         let flight = Flight::new(&file.flight, &vehicle.fuel_region_list(), &base, path)?;
         let name = path
             .file_stem()
@@ -103,6 +124,7 @@ impl Scenario {
             file,
             vehicle,
             flight,
+            recording,
         })
     }
 

@@ -59,12 +59,11 @@ impl TemperatureProfile {
                 if x_over_l <= xs[0] {
                     return ts[0];
                 }
-                let k = xs.partition_point(|&x| x <= x_over_l);
-                if k >= xs.len() {
+                if x_over_l >= xs[xs.len() - 1] {
                     return ts[ts.len() - 1];
                 }
-                let f = (x_over_l - xs[k - 1]) / (xs[k] - xs[k - 1]);
-                ts[k - 1] + f * (ts[k] - ts[k - 1])
+                let (i, f) = trajectory::interval(xs, x_over_l);
+                ts[i] + f * (ts[i + 1] - ts[i])
             }
         }
     }

@@ -1,5 +1,5 @@
 //! Free-free Euler–Bernoulli beam modes (paper Eq. 8), evaluated in a numerically stable form,
-//! plus the optional rigid-body functions `1` and `x − l/2` (DESIGN.md §9).
+//! plus the optional rigid-body functions `1` and `x − l/2` (docs/model.md §9).
 //!
 //! The elastic functions on [0, l], with z = λⱼx and L = λⱼl a root of cosh L·cos L = 1, are
 //!
@@ -171,7 +171,7 @@ mod tests {
     use super::*;
 
     /// λⱼl: Blevins, "Formulas for natural frequency and mode shape" (1979), Table 8-1, free-free
-    /// beam; also DESIGN.md §3. Newton converges to machine precision, so 1e-9 is a loose bound.
+    /// beam; also docs/model.md §3. Newton converges to machine precision, so 1e-9 is a loose bound.
     #[test]
     fn roots_match_published_values() {
         let published = [4.7300407449, 7.8532046241, 10.9956078380, 14.1371654913];

@@ -17,9 +17,15 @@ type C64 = Complex<f64>;
 /// QR sweeps allowed per eigenvalue before giving up (LAPACK's `dlahqr` allows 30).
 const SWEEPS_PER_EIGENVALUE: usize = 30;
 
+/// The shifted QR iteration did not converge within [`SWEEPS_PER_EIGENVALUE`] sweeps per
+/// eigenvalue (the caller falls back to another solver).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the QR iteration did not converge")]
+pub struct NoConvergence;
+
 /// Eigenvalues λₖ and unit-norm eigenvectors vₖ (A vₖ = λₖ vₖ) of the real square `a`; complex
 /// ones come in conjugate pairs. Err when the QR iteration does not converge.
-pub fn eigen_small(a: &DMatrix<f64>) -> Result<(Vec<C64>, Vec<DVector<C64>>), &'static str> {
+pub fn eigen_small(a: &DMatrix<f64>) -> Result<(Vec<C64>, Vec<DVector<C64>>), NoConvergence> {
     let n = a.nrows();
     assert_eq!(n, a.ncols(), "square matrix");
     if n == 0 {
@@ -129,11 +135,11 @@ fn schur(
     v: &mut DMatrix<f64>,
     d: &mut [f64],
     e: &mut [f64],
-) -> Result<(), &'static str> {
+) -> Result<(), NoConvergence> {
     let nn = h.nrows();
     let eps = f64::EPSILON;
     let mut exshift = 0.0;
-    let (mut p, mut q, mut r, mut s, mut z) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut p, mut q, mut r, mut s, mut z): (f64, f64, f64, f64, f64);
     let mut norm = 0.0;
     for i in 0..nn {
         for j in i.saturating_sub(1)..nn {
@@ -254,7 +260,7 @@ fn schur(
             iter += 1;
             total += 1;
             if total > SWEEPS_PER_EIGENVALUE * nn {
-                return Err("the QR iteration did not converge");
+                return Err(NoConvergence);
             }
             // Look for two consecutive small subdiagonal elements.
             let mut m = nu - 2;
@@ -349,7 +355,6 @@ fn schur(
             }
         }
     }
-    let _ = (p, q, r, s, z);
     Ok(())
 }
 

@@ -41,6 +41,14 @@ pub enum StructureError {
         /// What is wrong.
         message: String,
     },
+    /// An observer (a recorder, a progress display) failed; the run stops there.
+    #[error("observer failed at t = {t_s} s: {source}")]
+    Observer {
+        /// Simulation time (s).
+        t_s: f64,
+        /// What the observer said.
+        source: crate::observer::ObserverError,
+    },
     /// Numerical failure in the frozen-time analysis or the time integration.
     #[error("numerical failure at t = {t_s} s: {message}")]
     Numerical {

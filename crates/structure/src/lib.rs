@@ -8,7 +8,9 @@
 //! kᵢⱼ = ∫EIφᵢ″φⱼ″ + v²∫(ρφᵢφⱼ″ + ρ_xφᵢφⱼ′) + v̇∫Rφᵢφⱼ″,  R(x) = ∫ₓˡρ.
 //!
 //! Modules: [`basis`] (free-free modes), [`quadrature`], [`vehicle`] (sections, fuel),
-//! [`assembly`] (affine M, C, K), [`modal`] (frozen-time modes), [`tracking`] (MAC).
+//! [`assembly`] (affine M, C, K), [`modal`] (frozen-time modes), [`tracking`] (MAC),
+//! [`frozen`] (frozen-time studies: sweeps, critical speeds), [`simulation`] (the time loop),
+//! [`observer`] (what the loop reports).
 //!
 //! ## What this model does not capture
 //! - ρ_t terms (the fuel burn's time derivative of density) are dropped, as in the paper.
@@ -25,6 +27,7 @@ pub mod eigen;
 pub mod error;
 pub mod expm;
 pub mod fault;
+pub mod frozen;
 pub mod modal;
 pub mod model;
 pub mod observer;

@@ -1,4 +1,4 @@
-//! Frozen-time modal analysis (DESIGN.md §4): three "frequencies", always named.
+//! Frozen-time modal analysis (docs/model.md §4): three "frequencies", always named.
 //!
 //! 1. **diagonal**: fⱼ = √(Kⱼⱼ/Mⱼⱼ)/2π per basis function, 0 where Kⱼⱼ ≤ 0 (the paper's metric);
 //! 2. **undamped**: eigenvalues μ of M⁻¹K, f = Re√μ/2π (μ ≤ 0 real: divergence);
@@ -97,7 +97,31 @@ impl FrozenModes {
     pub fn is_divergent(&self) -> bool {
         self.undamped.iter().any(UndampedMode::is_divergent)
     }
+
+    /// Some elastic mode grows: σ_max > 1e-9·max(1, maxⱼ|λⱼ|) (1/s). σ of a neutral mode is
+    /// round-off of the eigen-solve, which scales with the largest |λ|, hence the relative
+    /// bound.
+    pub fn grows(&self) -> bool {
+        let scale = self
+            .full
+            .iter()
+            .map(|m| m.eigenvalue.norm())
+            .fold(1.0, f64::max);
+        self.max_growth_rate_1_s() > GROWTH_ROUND_OFF * scale
+    }
+
+    /// Two elastic eigenvalues μ of M⁻¹K have coalesced into a complex pair:
+    /// |Im μ| > 1e-9·|μ| (real up to round-off otherwise).
+    pub fn undamped_coalesced(&self) -> bool {
+        self.undamped.iter().any(|u| {
+            u.kind == ModeKind::Elastic
+                && u.eigenvalue.im.abs() > GROWTH_ROUND_OFF * u.eigenvalue.norm()
+        })
+    }
 }
+
+/// Relative size of the eigen-solve's round-off in σ and Im μ.
+const GROWTH_ROUND_OFF: f64 = 1e-9;
 
 /// Largest matrix given to [`crate::eigen::eigen_small`]; faer's blocked solver above (measured
 /// on random matrices: 2.5× faster at 12×12, 1.3× at 24×24, even at 32×32).

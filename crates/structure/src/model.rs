@@ -1,4 +1,4 @@
-//! Model switches (scenario `[model]`, DESIGN.md §3).
+//! Model switches (scenario `[model]`, docs/model.md §3).
 
 use crate::basis::BasisKind;
 use serde::{Deserialize, Serialize};

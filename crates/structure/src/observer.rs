@@ -5,9 +5,9 @@
 //! observer that keeps data must copy it (and should keep no history: memory stays flat).
 
 use crate::basis::Basis;
-use crate::modal::{C64, ModeKind};
+use crate::simulation::RunSummary;
+use crate::tracking::TrackedMode;
 use crate::vehicle::Vehicle;
-use nalgebra::DVector;
 use serde::Serialize;
 use trajectory::FlightState;
 
@@ -56,30 +56,6 @@ pub struct ResponseSample<'a> {
     pub temperature_k: &'a [f64],
 }
 
-/// One tracked mode at one tracking instant: the three metrics of DESIGN.md §4.
-#[derive(Clone, Debug, Serialize)]
-pub struct TrackedMode {
-    /// Mode number (1 = lowest elastic mode at the start), kept through crossings.
-    pub mode: usize,
-    /// Rigid or elastic.
-    pub kind: ModeKind,
-    /// Paper's metric √(Kⱼⱼ/Mⱼⱼ)/2π of basis function j (Hz); NaN-free, 0 where Kⱼⱼ ≤ 0.
-    pub diagonal_hz: f64,
-    /// From the eigenvalue of M⁻¹K matched to this mode (Hz).
-    pub undamped_hz: f64,
-    /// ω/2π of the full model (Hz).
-    pub frequency_hz: f64,
-    /// σ of the full model (1/s).
-    pub growth_rate_1_s: f64,
-    /// ζ = −σ/|λ|.
-    pub damping_ratio: f64,
-    /// MAC with this mode's previous shape (1 = identical, 1 at the first instant).
-    pub match_quality: f64,
-    /// q-part of the eigenvector (unit norm).
-    #[serde(skip)]
-    pub shape: DVector<C64>,
-}
-
 /// The frozen-time modes at one tracking instant.
 pub struct ModesSample<'a> {
     /// Simulation time (s).
@@ -94,6 +70,9 @@ pub struct ModesSample<'a> {
     pub k_diagonal: &'a [f64],
     /// Mⱼⱼ per basis function.
     pub m_diagonal: &'a [f64],
+    /// ∫₀ᵗ σ_max dt so far (trapezoid rule between tracking instants): the integral of the
+    /// frozen-time prediction.
+    pub frozen_log_growth: f64,
 }
 
 /// What happened.
@@ -114,9 +93,10 @@ pub enum EventKind {
     MachMilestone,
 }
 
-/// An event at its time.
+/// An event of the run at its time (the flight's own breakpoints are
+/// [`trajectory::FlightEvent`]s; burnouts appear in both).
 #[derive(Clone, Debug, Serialize)]
-pub struct FlightEvent {
+pub struct RunEvent {
     /// When (s).
     pub t_s: f64,
     /// Mach then.
@@ -144,11 +124,13 @@ pub trait FlightObserver {
         Ok(())
     }
     /// At each event, in time order.
-    fn event(&mut self, _event: &FlightEvent) -> Result<(), ObserverError> {
+    fn event(&mut self, _event: &RunEvent) -> Result<(), ObserverError> {
         Ok(())
     }
-    /// Once at the end (complete, interrupted or failed): finalise files here.
-    fn finish(&mut self, _summary: &serde_json::Value) -> Result<(), ObserverError> {
+    /// Once at the end (complete, interrupted or failed): finalise files here. Recordings
+    /// store [`RunSummary::recorded_json`] (no wall-clock time, so identical runs write
+    /// identical files).
+    fn finish(&mut self, _summary: &RunSummary) -> Result<(), ObserverError> {
         Ok(())
     }
 }
@@ -183,11 +165,11 @@ impl FlightObserver for Fanout<'_> {
     fn modes(&mut self, sample: &ModesSample<'_>) -> Result<(), ObserverError> {
         self.observers.iter_mut().try_for_each(|o| o.modes(sample))
     }
-    fn event(&mut self, event: &FlightEvent) -> Result<(), ObserverError> {
+    fn event(&mut self, event: &RunEvent) -> Result<(), ObserverError> {
         self.observers.iter_mut().try_for_each(|o| o.event(event))
     }
     /// Every observer is finished even if one fails; the first error is returned.
-    fn finish(&mut self, summary: &serde_json::Value) -> Result<(), ObserverError> {
+    fn finish(&mut self, summary: &RunSummary) -> Result<(), ObserverError> {
         let mut first = Ok(());
         for o in &mut self.observers {
             let result = o.finish(summary);

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 use trajectory::thermal::{RECONSTRUCTED_TABLES, T_REF_K, reconstructed_profile};
 
-/// The paper's speed of sound: Mach = v / 340 m/s reproduces its Ma 5.4 (DESIGN.md §6).
+/// The paper's speed of sound: Mach = v / 340 m/s reproduces its Ma 5.4 (docs/model.md §6).
 pub const PAPER_SPEED_OF_SOUND_M_S: f64 = 340.0;
 
 /// The paper's fuel load on segments a and b (kg/m), §2.
@@ -27,7 +27,7 @@ section = { shape = "square_tube", side_m = 1.0, wall_m = 0.5 }
         .expect("valid reference vehicle")
 }
 
-/// The reconstructed Ma 2 and Ma 4 temperature rises from the DESIGN.md §6 formula itself
+/// The reconstructed Ma 2 and Ma 4 temperature rises from the docs/model.md §6 formula itself
 /// (not the tables): ΔT = mean of windward and leeward − T_ref.
 pub fn formula_profiles() -> Vec<TemperatureProfile> {
     RECONSTRUCTED_TABLES

@@ -9,8 +9,32 @@
 //! diagonal metric belongs to basis function j by definition.
 
 use crate::modal::{C64, FrozenModes, ModeKind, mac};
-use crate::observer::TrackedMode;
 use nalgebra::DVector;
+use serde::Serialize;
+
+/// One tracked mode at one tracking instant: the three frequencies of docs/model.md §4.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrackedMode {
+    /// Mode number (1 = lowest elastic mode at the start), kept through crossings.
+    pub mode: usize,
+    /// Rigid or elastic.
+    pub kind: ModeKind,
+    /// Paper's metric √(Kⱼⱼ/Mⱼⱼ)/2π of basis function j (Hz); NaN-free, 0 where Kⱼⱼ ≤ 0.
+    pub diagonal_hz: f64,
+    /// From the eigenvalue of M⁻¹K matched to this mode (Hz).
+    pub undamped_hz: f64,
+    /// ω/2π of the full model (Hz).
+    pub frequency_hz: f64,
+    /// σ of the full model (1/s).
+    pub growth_rate_1_s: f64,
+    /// ζ = −σ/|λ|.
+    pub damping_ratio: f64,
+    /// MAC with this mode's previous shape (1 = identical, 1 at the first instant).
+    pub match_quality: f64,
+    /// q-part of the eigenvector (unit norm).
+    #[serde(skip)]
+    pub shape: DVector<C64>,
+}
 
 /// Tracks the modes of one sequence of frozen-time analyses.
 #[derive(Clone, Debug, Default)]

@@ -593,7 +593,7 @@ impl Vehicle {
             .collect()
     }
 
-    /// The built-in default vehicle (DESIGN.md §7), the same as `assets/vehicles/x51a.toml`.
+    /// The built-in default vehicle (docs/model.md §7), the same as `assets/vehicles/x51a.toml`.
     pub fn x51a() -> Self {
         let text = include_str!("../../../assets/vehicles/x51a.toml");
         Self::from_toml_str(text, Path::new("assets/vehicles/x51a.toml"))

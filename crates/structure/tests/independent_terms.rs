@@ -6,7 +6,7 @@
 //!
 //! - mode shapes in the *symmetric/antisymmetric* form about the mid-span u = x − l/2 (not the
 //!   crate's end-based stable form), with their own roots;
-//! - the default vehicle's ρ(x), EI(x) and R(x) = ∫ₓˡρ written from DESIGN.md §7 (R in closed
+//! - the default vehicle's ρ(x), EI(x) and R(x) = ∫ₓˡρ written from docs/model.md §7 (R in closed
 //!   form: ρ is piecewise linear);
 //! - composite Simpson quadrature, with its error estimated by Richardson (h → h/2) so each
 //!   tolerance is justified by a number the test itself computes;
@@ -23,11 +23,11 @@ use nalgebra::DMatrix;
 use std::path::Path;
 use structure::*;
 
-/// The paper's speed of sound (m/s): Mach = v/340 gives its Ma 5.4 (DESIGN.md §6).
+/// The paper's speed of sound (m/s): Mach = v/340 gives its Ma 5.4 (docs/model.md §6).
 const SPEED_OF_SOUND_M_S: f64 = 340.0;
-/// Fuel on segments a and b at the start (kg/m), DESIGN.md §7.
+/// Fuel on segments a and b at the start (kg/m), docs/model.md §7.
 const FULL_FUEL_KG_M: f64 = 250.8;
-/// T_ref (K), DESIGN.md §3.
+/// T_ref (K), docs/model.md §3.
 const T_REF_K: f64 = 293.15;
 
 // ---------------------------------------------------------------------------------------------
@@ -111,7 +111,7 @@ impl Mode {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The default vehicle, from DESIGN.md §7.
+// The default vehicle, from docs/model.md §7.
 // ---------------------------------------------------------------------------------------------
 
 /// Segment ends of the default vehicle (m): a [0, 2], b [2, 3.5], c [3.5, 6], d [6, 8].
@@ -286,7 +286,7 @@ const TOLERANCE: f64 = 1e-10;
 // Tests.
 // ---------------------------------------------------------------------------------------------
 
-/// The reference itself: the mid-span roots are the DESIGN.md §3 values (printed to 10
+/// The reference itself: the mid-span roots are the docs/model.md §3 values (printed to 10
 /// decimals, so 1e-10), and the shapes are mass-orthonormal as ∫φᵢφⱼ = (l/4)δᵢⱼ on a uniform
 /// beam (Blevins 1979, Table 8-1, with φ(0) = 1 instead of 2).
 #[test]
@@ -466,8 +466,8 @@ fn mass_and_elastic_stiffness_match_independent_integrals() {
 /// by less than the paper's ±0.2 reading resolution.
 ///
 /// Paper case (full fuel, v̇ = 0, cold): K(1,1)(v) = K_E(1,1) + v²K^v(1,1), so the independent
-/// critical Mach is √(−K_E/K^v)/340. The review for this test (an independent quadrature,
-/// issue 11) found Ma 5.3464; our reference must give that to its four printed decimals, and
+/// critical Mach is √(−K_E/K^v)/340. The review for this test (an independent quadrature)
+/// found Ma 5.3464; our reference must give that to its four printed decimals, and
 /// the crate's zero of K(1,1) must agree with our reference to 1e-8 (both sides are integrals
 /// within [`TOLERANCE`] of each other, which moves v_c by less than 1e-10 relative).
 #[test]
@@ -645,7 +645,7 @@ fn thermal_stiffness_from_a_station_table_matches_an_independent_integral() {
     );
 }
 
-/// Defect guarded: the thermal part built from the DESIGN.md §6 formula with a wrong scale —
+/// Defect guarded: the thermal part built from the docs/model.md §6 formula with a wrong scale —
 /// which a comparison of the tables with the same formula (validation.rs) cannot see.
 ///
 /// Ma 2 station: T_w(s) = 880·((s + 0.1)/0.1)^(−1/8) K, s = l − x; leeward rise 0.75 of the

@@ -1,4 +1,5 @@
-//! Validation of the structural model against closed forms and the paper (issue 2).
+//! Validation of the structural model against closed forms and the paper: wrong terms of M, C,
+//! K, a wrong basis, wrong tracking and wrong metrics show here.
 
 use nalgebra::DMatrix;
 use structure::reference::{PAPER_FUEL_KG_M, formula_profiles, uniform_beam, x51a_load};
@@ -56,7 +57,7 @@ fn uniform_beam_frequencies_are_lambda_l_squared() {
     }
 }
 
-/// DESIGN.md §8: with γ = v·l·√(ρA/EI), the paper's projection of the v² term makes the
+/// docs/model.md §8: with γ = v·l·√(ρA/EI), the paper's projection of the v² term makes the
 /// undamped first mode diverge at γ = 2π (the Galerkin value converges from above; with 10
 /// modes it is within 2e-5, so 1e-3 leaves room without hiding an error of the term).
 #[test]
@@ -81,7 +82,7 @@ fn uniform_beam_diverges_at_gamma_two_pi() {
     assert!((hi - tau).abs() < 1e-3 * tau, "gamma_div = {hi}");
 }
 
-/// C + Cᵀ = 2v[ρφᵢφⱼ]₀ˡ (DESIGN.md §3): holds only if the point terms of ρ_x at the section
+/// C + Cᵀ = 2v[ρφᵢφⱼ]₀ˡ (docs/model.md §3): holds only if the point terms of ρ_x at the section
 /// jump (x = 6 m) and the fuel edge (x = 3.5 m) are right. 1e-9 relative: both sides are sums
 /// of O(1) terms computed to ~1e-13.
 #[test]
@@ -510,7 +511,7 @@ fn frequencies_converge_from_above_with_the_number_of_modes() {
 }
 
 /// Issue 3: the thermal part of K built from the 101-row tables equals the one built from the
-/// DESIGN.md §6 formula within the tables' interpolation error. Derivation of the bound: linear
+/// docs/model.md §6 formula within the tables' interpolation error. Derivation of the bound: linear
 /// interpolation on a row interval of width h misses ΔT by at most e = h²/8·max|ΔT″| there
 /// (plus the 5e-7 K print rounding), and ΔT = 0.875·(T_w − T_ref) with
 /// T_w″ = T_max·(9/64)·s₀^(1/8)·(s + s₀)^(−17/8) (s = l − x), largest at the interval's nose end.

@@ -12,7 +12,7 @@ use crate::config::{
 };
 use crate::integrator::{FlightIntegrator, hermite};
 use crate::model::{AccelProfile, AltitudeProfile, Model, RegionBurn, SoundModel};
-use crate::thermal::{T_REF_K, ThermalStation};
+use crate::thermal::{TemperatureGrid, ThermalStation, temperature_from};
 use crate::{TrajectoryError, us76};
 
 /// Longest flight the end-Mach pre-pass searches (s).
@@ -420,12 +420,16 @@ impl Flight {
             self.model.stations.len(),
             "one thermal weight per station"
         );
-        T_REF_K
-            + weights
-                .iter()
-                .zip(&self.model.stations)
-                .map(|(w, s)| w * s.delta_t_k(x_over_l))
-                .sum::<f64>()
+        temperature_from(
+            weights,
+            self.model.stations.iter().map(|s| s.delta_t_k(x_over_l)),
+        )
+    }
+
+    /// The stations' rises at the points `x_over_l`, for T(x) at many times
+    /// ([`TemperatureGrid::temperature_k`] sums as [`Flight::temperature_k`] does).
+    pub fn temperature_grid(&self, x_over_l: impl Iterator<Item = f64>) -> TemperatureGrid {
+        TemperatureGrid::new(&self.model.stations, x_over_l)
     }
 
     /// A fresh integrator over [0, t_end].

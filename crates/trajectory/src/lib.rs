@@ -1,5 +1,5 @@
 //! Flight state over time: speed, acceleration, Mach, fuel per region and the aerothermal
-//! temperature field of a slender vehicle (DESIGN.md §6). Knows nothing of the structure.
+//! temperature field of a slender vehicle (docs/model.md §6). Knows nothing of the structure.
 //!
 //! # Model
 //!
@@ -57,7 +57,8 @@ pub use error::TrajectoryError;
 pub use flight::{Flight, FlightEvent, FlightEventKind, MAX_FLIGHT_S};
 pub use integrator::{ATOL, CHUNK_STEPS, FlightIntegrator, RTOL};
 pub use thermal::{
-    T_REF_K, ThermalStation, hat_weights, reconstructed_profile, reconstructed_table_csv,
+    T_REF_K, TemperatureGrid, ThermalStation, hat_weights, interval, reconstructed_profile,
+    reconstructed_table_csv, temperature_from,
 };
 
 use serde::Serialize;

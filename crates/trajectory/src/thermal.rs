@@ -77,6 +77,56 @@ pub fn reconstructed_table_csv(mach: f64, t_max_k: f64) -> String {
     out
 }
 
+/// The interval i of the increasing knots `xs` (at least two) with xs[i] ≤ x ≤ xs[i+1], and
+/// the fraction f = (x − xs[i])/(xs[i+1] − xs[i]) of the way through it: linear interpolation
+/// between table rows is y[i] + f·(y[i+1] − y[i]). Beyond the ends, the end interval
+/// (f < 0 or f > 1); callers clamp x or hold the end values.
+pub fn interval(xs: &[f64], x: f64) -> (usize, f64) {
+    let i = xs.partition_point(|&xi| xi <= x).clamp(1, xs.len() - 1) - 1;
+    (i, (x - xs[i]) / (xs[i + 1] - xs[i]))
+}
+
+/// T = T_ref + Σₛ wₛ ΔTₛ (K): the temperature of station weights `weights` and the stations'
+/// rises `delta_t_k` at one point.
+pub fn temperature_from(weights: &[f64], delta_t_k: impl Iterator<Item = f64>) -> f64 {
+    T_REF_K
+        + weights
+            .iter()
+            .zip(delta_t_k)
+            .map(|(w, d)| w * d)
+            .sum::<f64>()
+}
+
+/// The rises ΔTₛ of every station at fixed points x/l, read once from the tables, so that T at
+/// those points costs one weighted sum per point for any weights.
+#[derive(Clone, Debug)]
+pub struct TemperatureGrid {
+    /// ΔTₛ(xᵢ) (K), per station, per point.
+    delta_t_k: Vec<Vec<f64>>,
+    points: usize,
+}
+
+impl TemperatureGrid {
+    /// The grid of `stations` at the points `x_over_l`.
+    pub fn new(stations: &[ThermalStation], x_over_l: impl Iterator<Item = f64>) -> Self {
+        let x_over_l: Vec<f64> = x_over_l.collect();
+        Self {
+            delta_t_k: stations
+                .iter()
+                .map(|s| x_over_l.iter().map(|&x| s.delta_t_k(x)).collect())
+                .collect(),
+            points: x_over_l.len(),
+        }
+    }
+
+    /// T (K) at every point for the station weights `weights` (one per station).
+    pub fn temperature_k(&self, weights: &[f64]) -> Vec<f64> {
+        (0..self.points)
+            .map(|i| temperature_from(weights, self.delta_t_k.iter().map(|d| d[i])))
+            .collect()
+    }
+}
+
 /// One Mach station: the wall temperatures of one table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ThermalStation {
@@ -99,9 +149,7 @@ impl ThermalStation {
         let xs = &self.x_over_l;
         let mean = |i: usize| 0.5 * (self.windward_k[i] + self.leeward_k[i]);
         let x = x_over_l.clamp(xs[0], xs[xs.len() - 1]);
-        // Interval i with xs[i] <= x <= xs[i+1].
-        let i = xs.partition_point(|&xi| xi <= x).clamp(1, xs.len() - 1) - 1;
-        let f = (x - xs[i]) / (xs[i + 1] - xs[i]);
+        let (i, f) = interval(xs, x);
         mean(i) + f * (mean(i + 1) - mean(i)) - T_REF_K
     }
 

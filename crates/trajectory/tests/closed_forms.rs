@@ -1,4 +1,5 @@
-//! Validation of the integrated flight against closed forms (issue 3, "What it must show").
+//! Validation of the integrated flight against closed forms: a wrong integration of v, d, the
+//! fuel or the thermal weights, or a breakpoint missed, shows here.
 
 mod common;
 
@@ -25,7 +26,7 @@ fn query_times(t_end: f64, n: usize) -> Vec<f64> {
 
 #[test]
 fn constant_acceleration_to_mach_6_ends_at_10_2_s() {
-    // DESIGN.md §7 boost case: v(0) = 0, 200 m/s² until Ma 6 at 340 m/s, so
+    // docs/model.md §7 boost case: v(0) = 0, 200 m/s² until Ma 6 at 340 m/s, so
     // v = 2040 m/s at t = 2040/200 = 10.2 s; fuel 250.8 kg/m at 8.4 kg/(m·s).
     let f = flight(
         r#"
@@ -90,7 +91,7 @@ fn constant_acceleration_to_mach_6_ends_at_10_2_s() {
 
 #[test]
 fn mass_loss_case_burns_out_at_250_8_over_8_4_s() {
-    // DESIGN.md §7 mass-loss case: v = 0, 45 m/s², 8.4 kg/(m·s) on a and b, 30 s;
+    // docs/model.md §7 mass-loss case: v = 0, 45 m/s², 8.4 kg/(m·s) on a and b, 30 s;
     // burnout at 250.8/8.4 = 29.857142857… s.
     let f = flight(
         r#"

@@ -9,9 +9,10 @@ use nalgebra::DVector;
 use structure::basis::{Basis, BasisKind};
 use structure::modal::{C64, ModeKind};
 use structure::observer::{
-    EventKind, FlightEvent, FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext,
-    TrackedMode,
+    EventKind, FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext, RunEvent,
 };
+use structure::simulation::{AnalysisConfig, FlightInstant, RunSummary};
+use structure::tracking::TrackedMode;
 use structure::vehicle::Vehicle;
 use trajectory::FlightState;
 
@@ -167,11 +168,11 @@ pub fn m_diagonal() -> Vec<f64> {
 }
 
 /// The events of the flight, in time order.
-pub fn events(t_end_s: f64) -> Vec<FlightEvent> {
+pub fn events(t_end_s: f64) -> Vec<RunEvent> {
     let mut events = Vec::new();
     let mut push = |t_s: f64, kind: EventKind, message: &str| {
         if t_s <= t_end_s {
-            events.push(FlightEvent {
+            events.push(RunEvent {
                 t_s,
                 mach: ACCEL_M_S2 * t_s / SOUND_M_S,
                 speed_m_s: ACCEL_M_S2 * t_s,
@@ -225,15 +226,11 @@ pub fn drive(observer: &mut dyn FlightObserver, flight: &Synthetic) -> Result<()
                 modes: &modes,
                 k_diagonal: &k,
                 m_diagonal: &m_diagonal,
+                frozen_log_growth: 0.0,
             })?;
         }
     }
-    let summary = serde_json::json!({
-        "scenario": "synthetic",
-        "t_end_s": flight.t_end_s,
-        "onset": { "t_s": 1.0, "mach": ACCEL_M_S2 / SOUND_M_S },
-    });
-    observer.finish(&summary)
+    observer.finish(&summary(flight.t_end_s))
 }
 
 /// The venv with the Python readers, from `HYPERBEAM_VENV`. None (with a note) when unset
@@ -253,4 +250,16 @@ pub fn venv() -> Option<std::path::PathBuf> {
             None
         }
     }
+}
+
+/// The synthetic run's summary: completed at `t_end_s`, onset at 1 s.
+pub fn summary(t_end_s: f64) -> RunSummary {
+    let mut summary = RunSummary::new(&AnalysisConfig::default(), t_end_s);
+    summary.t_end_s = t_end_s;
+    summary.onset = Some(FlightInstant {
+        time_s: 1.0,
+        mach: ACCEL_M_S2 / SOUND_M_S,
+        speed_m_s: ACCEL_M_S2,
+    });
+    summary
 }

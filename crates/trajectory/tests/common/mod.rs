@@ -13,7 +13,7 @@ pub fn repo_root() -> PathBuf {
 /// The scenario name used in error messages of these tests.
 pub const SOURCE: &str = "scenarios/test-scenario.toml";
 
-/// The default vehicle's fuel (DESIGN.md §7): 250.8 kg/m on regions a and b.
+/// The default vehicle's fuel (docs/model.md §7): 250.8 kg/m on regions a and b.
 pub fn x51a_regions() -> Vec<(String, f64)> {
     vec![("a".into(), 250.8), ("b".into(), 250.8)]
 }

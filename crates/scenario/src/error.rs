@@ -1,0 +1,74 @@
+//! The scenario crate's error: what is wrong with a scenario file, naming the file.
+
+use std::path::PathBuf;
+use structure::StructureError;
+use trajectory::TrajectoryError;
+
+/// A scenario that cannot be read, parsed or validated. Every message starts with the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file cannot be read.
+    #[error("{}: cannot read scenario: {cause}", file.display())]
+    Read {
+        /// The scenario file.
+        file: PathBuf,
+        /// The cause (in the message, not chained, so it is said once).
+        cause: std::io::Error,
+    },
+    /// The path is a directory or a device, not a file.
+    #[error(
+        "{}: cannot read scenario: not a regular file; expected a scenario TOML file",
+        file.display()
+    )]
+    NotAFile {
+        /// The path.
+        file: PathBuf,
+    },
+    /// TOML syntax error, unknown key or wrong type (the message carries line and column).
+    #[error("{}: {message}", file.display())]
+    Parse {
+        /// The scenario file.
+        file: PathBuf,
+        /// What the parser said.
+        message: String,
+    },
+    /// `[vehicle]` names neither a file nor an inline vehicle, or both.
+    #[error(
+        "{}: `vehicle`: expected exactly one of `file = \"...\"` or a `[vehicle.inline]` table",
+        file.display()
+    )]
+    VehicleChoice {
+        /// The scenario file.
+        file: PathBuf,
+    },
+    /// The vehicle file the scenario names is bad.
+    #[error("{}: `vehicle.file` = {vehicle:?}: {cause}", file.display())]
+    VehicleFile {
+        /// The scenario file.
+        file: PathBuf,
+        /// The vehicle file as written.
+        vehicle: String,
+        /// What is wrong with it (it names the vehicle file).
+        cause: Box<StructureError>,
+    },
+    /// An `[analysis.recording]` option out of its range.
+    #[error(
+        "{}: `analysis.recording.{}` = {}: {}",
+        file.display(),
+        option.name,
+        option.value,
+        option.reason
+    )]
+    Recording {
+        /// The scenario file.
+        file: PathBuf,
+        /// The option and its range.
+        option: crate::InvalidRecordingOption,
+    },
+    /// A bad value of the structure's sections (`[vehicle.inline]`, `[analysis]`).
+    #[error(transparent)]
+    Structure(#[from] StructureError),
+    /// A bad `[flight]` section or thermal table.
+    #[error(transparent)]
+    Flight(#[from] TrajectoryError),
+}

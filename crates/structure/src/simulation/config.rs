@@ -1,0 +1,166 @@
+//! The `[analysis]` settings of the time loop: integrator, rates, onset threshold, initial state.
+
+use crate::error::StructureError;
+use serde::{Deserialize, Serialize};
+
+/// Which time integrator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Fourth-order Magnus with exact exponentials.
+    #[default]
+    Fast,
+    /// Dop853 at tight tolerances.
+    Reference,
+}
+
+/// The initial state z(0) (normalised coordinates).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", untagged)]
+pub enum InitialState {
+    /// z(0) = [1, …, 1, 0, …, 0]/√n.
+    #[default]
+    #[serde(skip)]
+    Uniform,
+    /// Only mode `mode` (1-based basis function) displaced.
+    Mode {
+        /// Basis function number (1 = first function of the basis).
+        mode: usize,
+    },
+    /// Explicit z_q (= Ω₀∘q) and q̇ (normalised afterwards).
+    Vector {
+        /// Ω₀∘q(0).
+        z_q: Vec<f64>,
+        /// q̇(0) (1/s).
+        q_dot: Vec<f64>,
+    },
+}
+
+/// The `[analysis]` settings of the time loop.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AnalysisConfig {
+    /// Elastic modes in the basis (1 to 60).
+    pub modes: usize,
+    /// Integrator.
+    pub integrator: IntegratorKind,
+    /// Frozen-time tracking rate (Hz).
+    pub tracking_rate_hz: f64,
+    /// Output sample rate of the response (Hz); also the longest step of the fast integrator.
+    pub response_rate_hz: f64,
+    /// Instability onset when the amplitude grows by this factor (> 1).
+    pub onset_threshold: f64,
+    /// Initial state: omitted = uniform, `{ mode = k }`, or `{ z_q = [...], q_dot = [...] }`.
+    #[serde(skip_serializing_if = "is_uniform")]
+    pub initial_state: InitialState,
+    /// Physical scale of z(0) (recordings show e^g times it); does not change g.
+    pub initial_amplitude: f64,
+    /// Local error tolerance of the fast integrator (on the unit-norm state).
+    pub fast_tolerance: f64,
+    /// Relative tolerance of the reference integrator.
+    pub reference_rtol: f64,
+    /// Absolute tolerance of the reference integrator.
+    pub reference_atol: f64,
+    /// Window of the finite-time growth rate, in periods of mode 1 at t = 0.
+    pub growth_window_periods: f64,
+    /// `[analysis.recording]` belongs to the recorders: the scenario crate reads it
+    /// (`scenario::RecordingOptions`); the time loop only accepts the key.
+    #[serde(rename = "recording", skip_serializing)]
+    pub recorder_table: NotRead,
+}
+
+/// A value this crate accepts and does not read (another crate parses it from the same text).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct NotRead;
+
+impl<'de> Deserialize<'de> for NotRead {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        serde::de::IgnoredAny::deserialize(d).map(|_| NotRead)
+    }
+}
+
+fn is_uniform(s: &InitialState) -> bool {
+    *s == InitialState::Uniform
+}
+
+impl Default for AnalysisConfig {
+    fn default() -> Self {
+        Self {
+            modes: 6,
+            integrator: IntegratorKind::Fast,
+            tracking_rate_hz: 1000.0,
+            response_rate_hz: 1000.0,
+            onset_threshold: 1e3,
+            initial_state: InitialState::Uniform,
+            initial_amplitude: 1.0,
+            fast_tolerance: 1e-5,
+            reference_rtol: 1e-10,
+            reference_atol: 1e-12,
+            growth_window_periods: 3.0,
+            recorder_table: NotRead,
+        }
+    }
+}
+
+/// Largest number of elastic modes.
+pub const MAX_MODES: usize = 60;
+
+impl AnalysisConfig {
+    /// Range checks; `file` names the scenario in messages.
+    pub fn validate(&self, file: &std::path::Path) -> Result<(), StructureError> {
+        let bad = |key: &str, value: String, expected: &str| {
+            Err(StructureError::invalid(
+                file,
+                format!("analysis.{key}"),
+                value,
+                expected,
+            ))
+        };
+        if !(1..=MAX_MODES).contains(&self.modes) {
+            return bad(
+                "modes",
+                self.modes.to_string(),
+                "must be an integer in 1..=60",
+            );
+        }
+        for (key, value) in [
+            ("tracking_rate_hz", self.tracking_rate_hz),
+            ("response_rate_hz", self.response_rate_hz),
+        ] {
+            if !(value.is_finite() && (1.0..=1e6).contains(&value)) {
+                return bad(key, value.to_string(), "must be in [1, 1e6] Hz");
+            }
+        }
+        if !(self.onset_threshold.is_finite() && self.onset_threshold > 1.0) {
+            return bad(
+                "onset_threshold",
+                self.onset_threshold.to_string(),
+                "must be a finite number > 1",
+            );
+        }
+        if !(self.initial_amplitude.is_finite() && self.initial_amplitude > 0.0) {
+            return bad(
+                "initial_amplitude",
+                self.initial_amplitude.to_string(),
+                "must be a finite number > 0",
+            );
+        }
+        for (key, value) in [
+            ("fast_tolerance", self.fast_tolerance),
+            ("reference_rtol", self.reference_rtol),
+            ("reference_atol", self.reference_atol),
+        ] {
+            if !(value.is_finite() && value > 0.0 && value < 1.0) {
+                return bad(key, value.to_string(), "must be in (0, 1)");
+            }
+        }
+        if !(self.growth_window_periods.is_finite() && self.growth_window_periods > 0.0) {
+            return bad(
+                "growth_window_periods",
+                self.growth_window_periods.to_string(),
+                "must be > 0",
+            );
+        }
+        Ok(())
+    }
+}

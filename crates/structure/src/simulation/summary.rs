@@ -1,0 +1,120 @@
+//! What a run reports: its status, its events as instants, its counters (`summary.json`).
+
+use super::config::{AnalysisConfig, IntegratorKind};
+use serde::Serialize;
+use trajectory::FlightState;
+
+/// A time with the flight's speed and Mach then.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FlightInstant {
+    /// Time (s).
+    pub time_s: f64,
+    /// Mach.
+    pub mach: f64,
+    /// Speed (m/s).
+    pub speed_m_s: f64,
+}
+
+/// How the run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// Reached the end of the flight.
+    Completed,
+    /// Stopped on request (signal).
+    Interrupted,
+    /// Stopped by a numerical failure or an observer error.
+    Failed,
+}
+
+/// The outcome of a run (`summary.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    /// How it ended.
+    pub status: RunStatus,
+    /// Why it failed, if it did.
+    pub error: Option<String>,
+    /// Integrator used.
+    pub integrator: IntegratorKind,
+    /// Elastic modes.
+    pub modes: usize,
+    /// Planned end (s).
+    pub t_planned_s: f64,
+    /// Time reached (s).
+    pub t_end_s: f64,
+    /// Mach at the time reached.
+    pub mach_end: f64,
+    /// g at the time reached.
+    pub final_log_growth: f64,
+    /// ln(onset_threshold).
+    pub onset_log_threshold: f64,
+    /// First t with g(t) ≥ ln(threshold).
+    pub onset: Option<FlightInstant>,
+    /// First t with ∫₀ᵗ maxⱼ σⱼ dt ≥ ln(threshold) (frozen-time prediction).
+    pub frozen_prediction: Option<FlightInstant>,
+    /// First tracking instant where M⁻¹K has a real eigenvalue ≤ 0.
+    pub divergence: Option<FlightInstant>,
+    /// First tracking instant where K(1,1) ≤ 0 (the paper's critical speed).
+    pub stiffness_critical: Option<FlightInstant>,
+    /// ∫ max σ dt at the end.
+    pub frozen_log_growth: f64,
+    /// Largest finite-time growth rate dg/dt seen (1/s).
+    pub max_finite_time_growth_rate_1_s: f64,
+    /// Integration steps taken.
+    pub steps: u64,
+    /// Steps redone with a smaller step (fast) or rejected (reference).
+    pub rejected_steps: u64,
+    /// Frozen-time analyses.
+    pub tracking_instants: u64,
+    /// Wall-clock time of the run (s): the one field that differs between identical runs.
+    pub wall_s: f64,
+}
+
+impl FlightInstant {
+    /// The instant `t_s` of the flight state `f` (which may be the state at another time, for
+    /// tracking instants whose state was computed there).
+    pub fn of(t_s: f64, f: &FlightState) -> Self {
+        Self {
+            time_s: t_s,
+            mach: f.mach,
+            speed_m_s: f.speed_m_s,
+        }
+    }
+}
+
+impl RunSummary {
+    /// The summary of a run that has not started: status completed, nothing found yet.
+    pub fn new(config: &AnalysisConfig, t_planned_s: f64) -> Self {
+        Self {
+            status: RunStatus::Completed,
+            error: None,
+            integrator: config.integrator,
+            modes: config.modes,
+            t_planned_s,
+            t_end_s: 0.0,
+            mach_end: 0.0,
+            final_log_growth: 0.0,
+            onset_log_threshold: config.onset_threshold.ln(),
+            onset: None,
+            frozen_prediction: None,
+            divergence: None,
+            stiffness_critical: None,
+            frozen_log_growth: 0.0,
+            max_finite_time_growth_rate_1_s: 0.0,
+            steps: 0,
+            rejected_steps: 0,
+            tracking_instants: 0,
+            wall_s: 0.0,
+        }
+    }
+
+    /// The summary as recordings store it: every field but `wall_s`, so that identical runs
+    /// write identical files. Keys in alphabetical order (a JSON object of serde_json).
+    pub fn recorded_json(&self) -> serde_json::Value {
+        let mut value = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
+        if let Some(map) = value.as_object_mut() {
+            map.remove("wall_s");
+        }
+        value
+    }
+}

@@ -1,0 +1,133 @@
+//! The frozen-time tracking thread: the modes at t = m/rate, computed ahead of the time loop
+//! on the other core, tracked by MAC, and handed over in order through a bounded channel.
+
+use super::dynamics::with_state;
+use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
+use crate::error::StructureError;
+use crate::fault::{FaultKind, InjectedFault};
+use crate::modal::{FrozenModes, analyze};
+use crate::tracking::{ModeTracker, TrackedMode};
+use std::sync::mpsc::{Receiver, SyncSender};
+use trajectory::{Flight, FlightState};
+
+/// How far (in instants) the tracking thread may run ahead of the loop.
+pub(super) const LOOKAHEAD: usize = 256;
+
+/// One frozen-time analysis, computed ahead by the tracking thread.
+pub(super) struct TrackingInstant {
+    /// m: t = m/rate.
+    pub(super) index: u64,
+    /// t (s).
+    pub(super) t_s: f64,
+    /// The flight state at t.
+    pub(super) flight: FlightState,
+    /// The frozen-time modes at t.
+    pub(super) frozen: FrozenModes,
+    /// The modes numbered through the run so far.
+    pub(super) tracked: Vec<TrackedMode>,
+}
+
+/// The tracking instants of a run, t = m·`dt` for m = 0…`count` (the last clamped to the end).
+#[derive(Clone, Copy)]
+pub(super) struct TrackingClock {
+    /// Last index.
+    pub(super) count: u64,
+    /// 1/rate (s).
+    pub(super) dt: f64,
+}
+
+/// The tracking thread: frozen-time analyses in order into `sender` (it stops after a
+/// failure or when the receiver is gone).
+pub(super) fn produce(
+    model: &StructuralModel,
+    flight: &Flight,
+    clock: TrackingClock,
+    fault: Option<InjectedFault>,
+    sender: SyncSender<Result<TrackingInstant, StructureError>>,
+) {
+    let (rigid, t_end) = (model.basis().rigid_count(), flight.t_end_s());
+    let mut trajectory = flight.integrator();
+    let mut tracker = ModeTracker::new();
+    let mut matrices = SystemMatrices::zeros(model.dof());
+    for index in 0..=clock.count {
+        let t_s = ((index as f64) * clock.dt).min(t_end);
+        let result = (|| {
+            let f = trajectory
+                .state_at(t_s)
+                .map_err(|e| StructureError::State {
+                    t_s,
+                    message: e.to_string(),
+                })?;
+            trajectory.forget_before(t_s);
+            model.check_thermal(t_s, &f.thermal_weights)?;
+            model.assemble_into(&LoadState::from_flight(&f), &mut matrices);
+            let frozen = if InjectedFault::hits(fault.as_ref(), FaultKind::EigenSolve, t_s) {
+                Err(StructureError::Numerical {
+                    t_s,
+                    message: format!(
+                        "frozen-time analysis: eigen-solve of the {0}x{0} state matrix (all {1} \
+                         basis functions) failed (injected fault)",
+                        2 * model.dof(),
+                        model.dof()
+                    ),
+                })
+            } else {
+                analyze(&matrices, rigid, t_s)
+            }
+            .map_err(|e| with_state(e, &f))?;
+            let tracked = tracker.track(&frozen, rigid);
+            Ok(TrackingInstant {
+                index,
+                t_s,
+                flight: f,
+                frozen,
+                tracked,
+            })
+        })();
+        let failed = result.is_err();
+        if sender.send(result).is_err() || failed {
+            return;
+        }
+    }
+}
+
+/// The loop's end of the channel: the instants up to a time, in order.
+pub(super) struct TrackingStream {
+    receiver: Receiver<Result<TrackingInstant, StructureError>>,
+    clock: TrackingClock,
+    next: u64,
+}
+
+impl TrackingStream {
+    /// The stream of `clock`'s instants arriving on `receiver`.
+    pub(super) fn new(
+        receiver: Receiver<Result<TrackingInstant, StructureError>>,
+        clock: TrackingClock,
+    ) -> Self {
+        Self {
+            receiver,
+            clock,
+            next: 0,
+        }
+    }
+
+    /// The next instant at or before `t_s` (1e-12 s of slack for the two clocks), or None.
+    pub(super) fn next_until(
+        &mut self,
+        t_s: f64,
+    ) -> Result<Option<TrackingInstant>, StructureError> {
+        if self.next > self.clock.count || (self.next as f64) * self.clock.dt > t_s + 1e-12 {
+            return Ok(None);
+        }
+        let instant = self
+            .receiver
+            .recv()
+            .map_err(|_| StructureError::Numerical {
+                t_s,
+                message: "frozen-time tracking thread stopped".into(),
+            })??;
+        debug_assert_eq!(instant.index, self.next);
+        self.next += 1;
+        Ok(Some(instant))
+    }
+}

@@ -1,0 +1,115 @@
+//! `hyperbeam flight`: a scenario's flight-state table (t, v, Mach, fuel, temperatures).
+
+use super::state::check_finite;
+use anyhow::Result;
+use clap::Args;
+use scenario::Scenario;
+use serde_json::json;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// `hyperbeam flight`.
+#[derive(Args, Debug)]
+pub struct FlightArgs {
+    /// Scenario file.
+    scenario: PathBuf,
+    /// Print CSV.
+    #[arg(long, conflicts_with = "json")]
+    csv: bool,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    /// Row interval (s).
+    #[arg(long, default_value_t = 0.5)]
+    every_s: f64,
+}
+
+impl FlightArgs {
+    /// Print the table (text, CSV or JSON).
+    pub fn run(&self) -> Result<ExitCode> {
+        let args = self;
+        let scenario = Scenario::load(&args.scenario)?;
+        check_finite("every-s", args.every_s, 1e-6, 1e6)?;
+        let flight = &scenario.flight;
+        let t_end = flight.t_end_s();
+        let count = (t_end / args.every_s + 1e-9).floor() as u64;
+        let mut times: Vec<f64> = (0..=count).map(|k| k as f64 * args.every_s).collect();
+        if times.last().is_some_and(|&t| t < t_end - 1e-12) {
+            times.push(t_end);
+        }
+        let mut integrator = flight.integrator();
+        let regions = flight.region_names().to_vec();
+        let mut rows = Vec::with_capacity(times.len());
+        for &t in &times {
+            let s = integrator.state_at(t)?;
+            let temps: Vec<f64> = (0..=100)
+                .map(|i| flight.temperature_k(&s.thermal_weights, i as f64 / 100.0))
+                .collect();
+            let t_min = temps.iter().copied().fold(f64::INFINITY, f64::min);
+            let t_max = temps.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let t_mean = temps.iter().sum::<f64>() / temps.len() as f64;
+            rows.push((s, t_min, t_mean, t_max));
+        }
+        if args.json {
+            let out: Vec<_> = rows
+            .iter()
+            .map(|(s, lo, mean, hi)| json!({"state": s, "temperature_min_k": lo, "temperature_mean_k": mean, "temperature_max_k": hi}))
+            .collect();
+            println!(
+                "{}",
+                serde_json::to_string_pretty(
+                    &json!({"regions": regions, "events": flight.events(), "rows": out})
+                )?
+            );
+        } else if args.csv {
+            let fuel: Vec<String> = regions.iter().map(|r| format!("fuel_{r}_kg_m")).collect();
+            println!(
+                "t_s,speed_m_s,mach,accel_m_s2,altitude_m,{},temperature_min_k,temperature_mean_k,temperature_max_k",
+                fuel.join(",")
+            );
+            for (s, lo, mean, hi) in &rows {
+                let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| f.to_string()).collect();
+                println!(
+                    "{},{},{},{},{},{},{lo},{mean},{hi}",
+                    s.t_s,
+                    s.speed_m_s,
+                    s.mach,
+                    s.accel_m_s2,
+                    s.altitude_m,
+                    fuel.join(",")
+                );
+            }
+        } else {
+            println!("{} — {}", scenario.name, scenario.file.description);
+            let fuel: Vec<String> = regions.iter().map(|r| format!("fuel {r}")).collect();
+            println!(
+                "{:>8} {:>10} {:>7} {:>9} {:>28} {:>24}",
+                "t s",
+                "v m/s",
+                "Mach",
+                "v̇ m/s²",
+                fuel.join(" "),
+                "T min/mean/max K"
+            );
+            for (s, lo, mean, hi) in &rows {
+                let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| format!("{f:.2}")).collect();
+                println!(
+                    "{:>8.3} {:>10.3} {:>7.4} {:>9.3} {:>28} {:>8.2}/{:>7.2}/{:>7.2}",
+                    s.t_s,
+                    s.speed_m_s,
+                    s.mach,
+                    s.accel_m_s2,
+                    fuel.join(" "),
+                    lo,
+                    mean,
+                    hi
+                );
+            }
+            println!("\nevents:");
+            for e in flight.events() {
+                println!("  {e}");
+            }
+        }
+        Ok(ExitCode::SUCCESS)
+    }
+}

@@ -1,0 +1,261 @@
+//! `hyperbeam run`: a scenario in the time domain, recorded to MCAP and Rerun.
+
+use super::output::{ensure_writable_dir, write_atomically};
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use recorder::{McapRecorder, RerunRecorder};
+use scenario::Scenario;
+use serde::Serialize;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use structure::InjectedFault;
+use structure::observer::{
+    Fanout, FlightObserver, ObserverError, ResponseSample, RunContext, RunEvent,
+};
+use structure::simulation::{FlightInstant, IntegratorKind, RunStatus, RunSummary, Simulation};
+
+/// A progress bar on a terminal, advanced by response samples.
+struct Progress {
+    bar: ProgressBar,
+}
+
+impl FlightObserver for Progress {
+    fn start(&mut self, context: &RunContext<'_>) -> Result<(), ObserverError> {
+        self.bar
+            .set_length((context.t_end_s * 1000.0).round() as u64);
+        Ok(())
+    }
+    fn response(&mut self, sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
+        if sample.index.is_multiple_of(50) {
+            self.bar.set_position((sample.t_s * 1000.0).round() as u64);
+            self.bar.set_message(format!(
+                "Ma {:.2}  g = {:.1}",
+                sample.flight.mach, sample.log_growth
+            ));
+        }
+        Ok(())
+    }
+    fn event(&mut self, event: &RunEvent) -> Result<(), ObserverError> {
+        self.bar.println(format!(
+            "  t = {:.4} s  Ma {:.3}: {}",
+            event.t_s, event.mach, event.message
+        ));
+        Ok(())
+    }
+}
+
+/// `hyperbeam run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Scenario file.
+    pub scenario: PathBuf,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Stop the flight at this time (s).
+    #[arg(long)]
+    pub until_s: Option<f64>,
+    /// Integrator (overrides the scenario's).
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorArg>,
+    /// Do not write DIR/flight.mcap.
+    #[arg(long)]
+    pub no_mcap: bool,
+    /// Do not write DIR/flight.rrd.
+    #[arg(long)]
+    pub no_rrd: bool,
+    /// Stream live to a running Rerun viewer (beside the .rrd file unless --no-rrd).
+    #[arg(long, num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
+    pub connect: Option<String>,
+}
+
+/// CLI names of the integrators.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum IntegratorArg {
+    /// Fourth-order Magnus.
+    Fast,
+    /// Dop853.
+    Reference,
+}
+
+impl RunArgs {
+    /// Run the scenario; exit 0 when complete, 130 when interrupted, 1 on numerical failure.
+    pub fn run(&self) -> Result<ExitCode> {
+        let args = self;
+        let scenario = Scenario::load(&args.scenario)?;
+        let fault = match std::env::var(InjectedFault::VARIABLE) {
+            Ok(text) => {
+                let fault = text
+                    .parse::<InjectedFault>()
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", InjectedFault::VARIABLE))?;
+                eprintln!(
+                    "warning: {}={fault}: this run fails on purpose (testing hook)",
+                    InjectedFault::VARIABLE
+                );
+                Some(fault)
+            }
+            Err(_) => None,
+        };
+        let mut config = scenario.file.analysis.clone();
+        if let Some(integrator) = args.integrator {
+            config.integrator = match integrator {
+                IntegratorArg::Fast => IntegratorKind::Fast,
+                IntegratorArg::Reference => IntegratorKind::Reference,
+            };
+        }
+        let mut flight = scenario.flight.clone();
+        if let Some(t) = args.until_s {
+            if !(t.is_finite() && t > 0.0) {
+                bail!("--until-s {t}: must be a number > 0");
+            }
+            if t < flight.t_end_s() {
+                flight = flight.with_end_s(t);
+            }
+        }
+        ensure_writable_dir(&args.out)?;
+        let model = scenario.model(Some(config.modes));
+        let options = scenario.recording.clone();
+
+        // Recordings are written under `.partial` names and renamed when finalised, so a run
+        // killed hard never leaves a complete-looking file, nor replaces an earlier good one.
+        let mcap_path = args.out.join("flight.mcap");
+        let rrd_path = args.out.join("flight.rrd");
+        let partial = |p: &Path| {
+            p.with_extension(format!(
+                "{}.partial",
+                p.extension().and_then(|e| e.to_str()).unwrap_or("")
+            ))
+        };
+        let mut mcap = if args.no_mcap {
+            None
+        } else {
+            Some(McapRecorder::create(&partial(&mcap_path), options.clone())?)
+        };
+        let mut rerun = match (args.no_rrd, &args.connect) {
+            (true, None) => None,
+            (true, Some(url)) => Some(RerunRecorder::connect(url, options.clone())?),
+            (false, None) => Some(RerunRecorder::save(&partial(&rrd_path), options.clone())?),
+            (false, Some(url)) => Some(RerunRecorder::save_and_connect(
+                &partial(&rrd_path),
+                url,
+                options.clone(),
+            )?),
+        };
+
+        let cancel = Arc::new(AtomicBool::new(false));
+        {
+            let cancel = cancel.clone();
+            ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst))
+                .context("cannot install the signal handler")?;
+        }
+
+        let mut progress = Progress {
+            bar: if std::io::stdout().is_terminal() {
+                let bar = ProgressBar::new(0);
+                bar.set_style(
+                    ProgressStyle::with_template(
+                        "{elapsed_precise} [{bar:40}] {pos}/{len} ms {msg}",
+                    )
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+                );
+                bar
+            } else {
+                ProgressBar::hidden()
+            },
+        };
+        let mut fanout = Fanout::new();
+        fanout.push(&mut progress);
+        if let Some(m) = mcap.as_mut() {
+            fanout.push(m);
+        }
+        if let Some(r) = rerun.as_mut() {
+            fanout.push(r);
+        }
+        let summary = Simulation::new(&model, &flight, &config)
+            .scenario(&scenario.name, &scenario.text)
+            .fault(fault)
+            .run(&mut fanout, &cancel);
+        drop(fanout);
+        drop(mcap);
+        drop(rerun);
+        progress.bar.finish_and_clear();
+        let mut files = Vec::new();
+        for (wanted, path) in [(!args.no_mcap, &mcap_path), (!args.no_rrd, &rrd_path)] {
+            if wanted {
+                std::fs::rename(partial(path), path)
+                    .with_context(|| format!("{}: cannot rename into place", path.display()))?;
+                files.push(path.display().to_string());
+            }
+        }
+
+        let summary_file = SummaryFile {
+            run: &summary,
+            scenario: scenario.path.display().to_string(),
+            files,
+            injected_fault: fault.map(|f| f.to_string()),
+        };
+        let summary_path = args.out.join("summary.json");
+        // Through a JSON value: the keys in alphabetical order, as the recordings store them.
+        let text = serde_json::to_string_pretty(&serde_json::to_value(&summary_file)?)?;
+        write_atomically(&summary_path, text.as_bytes())?;
+        print_summary(&summary, &scenario.name, &summary_path);
+        Ok(match summary.status {
+            RunStatus::Completed => ExitCode::SUCCESS,
+            RunStatus::Interrupted => ExitCode::from(130),
+            RunStatus::Failed => ExitCode::from(1),
+        })
+    }
+}
+
+/// `summary.json`: the run's summary and where it came from and went.
+#[derive(Serialize)]
+struct SummaryFile<'a> {
+    #[serde(flatten)]
+    run: &'a RunSummary,
+    /// The scenario file as given.
+    scenario: String,
+    /// The recordings written.
+    files: Vec<String>,
+    /// The forced failure of a testing run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    injected_fault: Option<String>,
+}
+
+/// The summary as text on stdout.
+fn print_summary(s: &RunSummary, name: &str, path: &Path) {
+    let show = |i: &Option<FlightInstant>| match i {
+        Some(i) => format!(
+            "t = {:.4} s, Mach {:.3}, v = {:.1} m/s",
+            i.time_s, i.mach, i.speed_m_s
+        ),
+        None => "none".into(),
+    };
+    println!(
+        "{name}: {:?} at t = {:.4} s (Mach {:.3}), {:?} integrator, {} modes",
+        s.status, s.t_end_s, s.mach_end, s.integrator, s.modes
+    );
+    if let Some(e) = &s.error {
+        println!("  error: {e}");
+    }
+    println!(
+        "  final log-growth g      {:.3} (amplitude × e^{:.1})",
+        s.final_log_growth, s.final_log_growth
+    );
+    println!(
+        "  onset (g ≥ {:.3})       {}",
+        s.onset_log_threshold,
+        show(&s.onset)
+    );
+    println!("  frozen-time prediction  {}", show(&s.frozen_prediction));
+    println!("  K(1,1) ≤ 0              {}", show(&s.stiffness_critical));
+    println!("  divergence (M⁻¹K)       {}", show(&s.divergence));
+    println!(
+        "  steps {} (+{} redone), {} tracking instants, wall {:.3} s",
+        s.steps, s.rejected_steps, s.tracking_instants, s.wall_s
+    );
+    println!("  summary: {}", path.display());
+}
