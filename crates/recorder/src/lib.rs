@@ -61,9 +61,12 @@
 mod beam;
 mod error;
 mod json;
+mod mcap_header;
 mod mcap_recorder;
 mod messages;
 mod options;
+mod rerun_batches;
+mod rerun_blueprint;
 mod rerun_recorder;
 mod schemas;
 mod writer_thread;

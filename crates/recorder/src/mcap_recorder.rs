@@ -4,13 +4,15 @@ use crate::RecorderError;
 use crate::RecordingOptions;
 use crate::beam::BeamGrid;
 use crate::json::{self, BeamJson, LineEntity};
+use crate::mcap_header::{
+    Channel, Channels, Keeps, LIBRARY, Topic, add_channels, axis_scene, write_run_header,
+};
 use crate::messages::{
-    AXIS_RGB, Color, DEFLECTION_RGB, FlightStateMsg, LOG_INFO, LOG_WARNING, LineStrip, LogMsg,
-    MODE_RGB, ModesMsg, NamedValues, Point3, ResponseMsg, SceneEntity, SceneUpdate, TemperatureMsg,
-    TemperatureStats, Time, event_is_warning, event_kind_name, write_mode_label,
+    DEFLECTION_RGB, FlightStateMsg, LOG_INFO, LOG_WARNING, LogMsg, MODE_RGB, ModesMsg, NamedValues,
+    ResponseMsg, TemperatureMsg, TemperatureStats, Time, event_is_warning, event_kind_name,
+    write_mode_label,
 };
 use crate::options::{Decimator, index_to_ns, seconds_to_ns};
-use crate::schemas;
 use crate::writer_thread::{McapWriter, Stopped, WriterThread};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, McapError, WriteOptions};
@@ -48,30 +50,9 @@ pub const METADATA_RUN: &str = "hyperbeam.run";
 /// Metadata record with the summary's top-level values, written on finish.
 pub const METADATA_SUMMARY: &str = "hyperbeam.summary";
 
-const LIBRARY: &str = concat!(
-    "hyperbeam-recorder ",
-    env!("CARGO_PKG_VERSION"),
-    " (mcap-rs)"
-);
 /// zstd level 1: on these JSON chunks both faster than the default level 3 (1.2 to 1.7 times
 /// the throughput) and smaller (the 10.2 s boost: 19.5 MB instead of 19.9 MB).
 const ZSTD_LEVEL: u32 = 1;
-
-#[derive(Clone, Copy)]
-struct Channel {
-    id: u16,
-    topic: &'static str,
-    sequence: u32,
-}
-
-struct Channels {
-    flight_state: Channel,
-    temperature: Channel,
-    response: Channel,
-    modes: Channel,
-    beam: Channel,
-    events: Channel,
-}
 
 /// One recording between `start` and `finish`: its channels, clocks and reused buffers.
 struct McapSession {
@@ -189,10 +170,6 @@ impl McapRecorder {
             }
         }
         let path = self.path.clone();
-        let mcap_err = |source| RecorderError::Mcap {
-            path: path.clone(),
-            source,
-        };
         if self.run.is_some() {
             return Err(self.not_recording("start (called twice)"));
         }
@@ -211,65 +188,13 @@ impl McapRecorder {
         let beam_keep = Decimator::new(context.response_rate_hz, Some(self.options.beam_rate_hz));
         let modes_keep = Decimator::new(context.tracking_rate_hz, self.options.modes_rate_hz);
 
-        let mut add = |topic: &'static str,
-                       schema: serde_json::Value,
-                       rate_hz: f64|
-         -> Result<Channel, RecorderError> {
-            let name = schema
-                .get("title")
-                .and_then(serde_json::Value::as_str)
-                .unwrap_or(topic)
-                .to_owned();
-            let data = serde_json::to_vec(&schema).map_err(|source| RecorderError::Json {
-                path: path.clone(),
-                topic,
-                source,
-            })?;
-            let schema_id = writer
-                .add_schema(&name, "jsonschema", &data)
-                .map_err(mcap_err)?;
-            let mut metadata = BTreeMap::new();
-            if rate_hz > 0.0 {
-                metadata.insert("rate_hz".to_owned(), format!("{rate_hz}"));
-            }
-            let id = writer
-                .add_channel(schema_id, topic, "json", &metadata)
-                .map_err(mcap_err)?;
-            Ok(Channel {
-                id,
-                topic,
-                sequence: 0,
-            })
+        let keeps = Keeps {
+            response: response_keep,
+            temperature: temperature_keep,
+            beam: beam_keep,
+            modes: modes_keep,
         };
-        let rate = |source: f64, keep: Decimator| source / keep.stride() as f64;
-        let channels = Channels {
-            flight_state: add(
-                TOPIC_FLIGHT_STATE,
-                schemas::flight_state(context.fuel_regions),
-                rate(context.response_rate_hz, response_keep),
-            )?,
-            temperature: add(
-                TOPIC_TEMPERATURE,
-                schemas::temperature_field(),
-                rate(context.response_rate_hz, temperature_keep),
-            )?,
-            response: add(
-                TOPIC_RESPONSE,
-                schemas::response(),
-                rate(context.response_rate_hz, response_keep),
-            )?,
-            modes: add(
-                TOPIC_MODES,
-                schemas::modes(),
-                rate(context.tracking_rate_hz, modes_keep),
-            )?,
-            beam: add(
-                TOPIC_BEAM,
-                schemas::scene_update(),
-                rate(context.response_rate_hz, beam_keep),
-            )?,
-            events: add(TOPIC_EVENTS, schemas::log(), 0.0)?,
-        };
+        let channels = add_channels(writer, &path, context, &keeps)?;
 
         let flush_interval_ns = seconds_to_ns(self.options.flush_interval_s).max(1);
         let grid = BeamGrid::new(context.basis, self.options.beam_points);
@@ -298,78 +223,14 @@ impl McapRecorder {
         });
 
         // The undeformed axis, once, so the 3D panel has a reference line.
-        let axis = {
-            let run = self.run_mut("start")?;
-            let length = run.grid.length_m as f32;
-            SceneUpdate::new(vec![SceneEntity::new(
-                0,
-                "axis".to_owned(),
-                vec![LineStrip::new(
-                    vec![
-                        Point3 {
-                            x: 0.0,
-                            y: 0.0,
-                            z: 0.0,
-                        },
-                        Point3 {
-                            x: length,
-                            y: 0.0,
-                            z: 0.0,
-                        },
-                    ],
-                    Color::rgb(AXIS_RGB),
-                    1.0,
-                )],
-                vec![],
-                vec![],
-            )])
-        };
+        let axis = axis_scene(self.run_mut("start")?.grid.length_m);
         self.write(Topic::Beam, 0, &axis)?;
         // Attachment and metadata close the first chunk (which holds schemas, channels, axis).
         let writer = self.writer.as_mut().ok_or(RecorderError::NotRecording {
             destination: path.display().to_string(),
             call: "start",
         })?;
-        writer
-            .attach(&Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: ATTACHMENT_SCENARIO.to_owned(),
-                media_type: "application/toml".to_owned(),
-                data: Cow::Borrowed(context.scenario_toml.as_bytes()),
-            })
-            .map_err(mcap_err)?;
-        let run_metadata: BTreeMap<String, String> = [
-            ("scenario_name", context.scenario_name.to_owned()),
-            ("vehicle", context.vehicle.name.clone()),
-            ("basis_kind", format!("{:?}", context.basis.kind())),
-            ("basis_functions", context.basis.len().to_string()),
-            ("length_m", context.basis.length_m().to_string()),
-            ("fuel_regions", context.fuel_regions.join(",")),
-            ("t_end_s", context.t_end_s.to_string()),
-            (
-                "loop_response_rate_hz",
-                context.response_rate_hz.to_string(),
-            ),
-            (
-                "loop_tracking_rate_hz",
-                context.tracking_rate_hz.to_string(),
-            ),
-            (
-                "time_base",
-                "log_time = publish_time = simulation time (ns)".to_owned(),
-            ),
-            ("recorder", LIBRARY.to_owned()),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_owned(), v))
-        .collect();
-        writer
-            .write_metadata(&Metadata {
-                name: METADATA_RUN.to_owned(),
-                metadata: run_metadata,
-            })
-            .map_err(mcap_err)?;
+        write_run_header(writer, &path, context)?;
 
         // Schemas, channels, attachment and metadata are on disk before the first sample.
         self.flush()?;
@@ -770,30 +631,6 @@ fn write_message(
 /// x of the labels beside the drawn lines: just past the nose.
 fn label_x(grid: &BeamGrid) -> f64 {
     grid.length_m * 1.02
-}
-
-/// The channel a message goes to.
-#[derive(Clone, Copy)]
-enum Topic {
-    FlightState,
-    Temperature,
-    Response,
-    Modes,
-    Beam,
-    Events,
-}
-
-impl Topic {
-    fn channel(self, channels: &mut Channels) -> &mut Channel {
-        match self {
-            Topic::FlightState => &mut channels.flight_state,
-            Topic::Temperature => &mut channels.temperature,
-            Topic::Response => &mut channels.response,
-            Topic::Modes => &mut channels.modes,
-            Topic::Beam => &mut channels.beam,
-            Topic::Events => &mut channels.events,
-        }
-    }
 }
 
 impl Drop for McapRecorder {

@@ -2,6 +2,9 @@
 
 use std::path::PathBuf;
 
+/// Error an observer of the flight loop returns; the loop stops and reports it.
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
 /// Everything that can go wrong building or running the structural model.
 #[derive(Debug, thiserror::Error)]
 pub enum StructureError {
@@ -47,7 +50,7 @@ pub enum StructureError {
         /// Simulation time (s).
         t_s: f64,
         /// What the observer said.
-        source: crate::observer::ObserverError,
+        source: ObserverError,
     },
     /// Numerical failure in the frozen-time analysis or the time integration.
     #[error("numerical failure at t = {t_s} s: {message}")]

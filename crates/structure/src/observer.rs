@@ -5,14 +5,13 @@
 //! observer that keeps data must copy it (and should keep no history: memory stays flat).
 
 use crate::basis::Basis;
-use crate::simulation::RunSummary;
+use crate::simulation::summary::RunSummary;
 use crate::tracking::TrackedMode;
 use crate::vehicle::Vehicle;
 use serde::Serialize;
 use trajectory::FlightState;
 
-/// Error an observer returns; the loop stops and reports it.
-pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+pub use crate::error::ObserverError;
 
 /// Constant facts of a run, given once before the first sample.
 pub struct RunContext<'a> {

@@ -402,156 +402,14 @@ impl Vehicle {
                     "segment names must be unique",
                 ));
             }
-            let skey = format!("{key}.section");
-            let geometry = match seg.section {
-                SectionConfig::CircularTube {
-                    outer_diameter_m,
-                    wall_m,
-                } => {
-                    check_length(file, &format!("{skey}.outer_diameter_m"), outer_diameter_m)?;
-                    check_wall(file, &format!("{skey}.wall_m"), wall_m, outer_diameter_m)?;
-                    let (area_m2, second_moment_m4) = circular_tube(outer_diameter_m, wall_m);
-                    Some(Geometry::Constant {
-                        area_m2,
-                        second_moment_m4,
-                    })
-                }
-                SectionConfig::RectangularTube {
-                    width_m,
-                    height_m,
-                    wall_m,
-                } => {
-                    check_length(file, &format!("{skey}.width_m"), width_m)?;
-                    check_length(file, &format!("{skey}.height_m"), height_m)?;
-                    check_wall(
-                        file,
-                        &format!("{skey}.wall_m"),
-                        wall_m,
-                        width_m.min(height_m),
-                    )?;
-                    let (area_m2, second_moment_m4) = rectangular_tube(width_m, height_m, wall_m);
-                    Some(Geometry::Constant {
-                        area_m2,
-                        second_moment_m4,
-                    })
-                }
-                SectionConfig::SquareTube { side_m, wall_m } => {
-                    check_length(file, &format!("{skey}.side_m"), side_m)?;
-                    check_wall(file, &format!("{skey}.wall_m"), wall_m, side_m)?;
-                    let (area_m2, second_moment_m4) = rectangular_tube(side_m, side_m, wall_m);
-                    Some(Geometry::Constant {
-                        area_m2,
-                        second_moment_m4,
-                    })
-                }
-                SectionConfig::TaperedBox {
-                    width_m,
-                    height_start_m,
-                    height_end_m,
-                    wall_m,
-                } => {
-                    check_length(file, &format!("{skey}.width_m"), width_m)?;
-                    check_length(file, &format!("{skey}.height_start_m"), height_start_m)?;
-                    check_length(file, &format!("{skey}.height_end_m"), height_end_m)?;
-                    let smallest = width_m.min(height_start_m).min(height_end_m);
-                    check_wall(file, &format!("{skey}.wall_m"), wall_m, smallest)?;
-                    Some(Geometry::TaperedBox {
-                        width_m,
-                        height_m: [height_start_m, height_end_m],
-                        wall_m,
-                    })
-                }
-                SectionConfig::Blend => None,
-            };
-            geometries.push(geometry);
-        }
-        let mut segments = Vec::with_capacity(config.segment.len());
-        let mut x = 0.0;
-        for (k, seg) in config.segment.iter().enumerate() {
-            let key = format!("segment[{k}].section");
-            let length = seg.length_m;
-            let geometry = match &geometries[k] {
-                Some(g) => g.clone(),
-                None => {
-                    let neighbour =
-                        |j: Option<usize>| j.and_then(|j| geometries.get(j).cloned().flatten());
-                    let (Some(before), Some(after)) =
-                        (neighbour(k.checked_sub(1)), neighbour(Some(k + 1)))
-                    else {
-                        return Err(StructureError::invalid(
-                            file,
-                            format!("{key}.shape"),
-                            "\"blend\"",
-                            "a blend needs a non-blend segment on both sides",
-                        ));
-                    };
-                    let prev_len = config.segment[k - 1].length_m;
-                    let next_len = config.segment[k + 1].length_m;
-                    let start = before.at(1.0, prev_len);
-                    let end = after.at(0.0, next_len);
-                    Geometry::Linear {
-                        area_m2: [start.area_m2, end.area_m2],
-                        second_moment_m4: [start.second_moment_m4, end.second_moment_m4],
-                    }
-                }
-            };
-            segments.push(Segment {
-                name: seg.name.clone(),
-                x_start_m: x,
-                x_end_m: x + length,
-                material: seg.material.unwrap_or(config.material),
-                geometry,
-            });
-            x += length;
-        }
-        let mut fuel_regions = Vec::with_capacity(config.fuel.len());
-        for (k, fuel) in config.fuel.iter().enumerate() {
-            let key = format!("fuel[{k}]");
-            check_range(
+            geometries.push(section_geometry(
                 file,
-                &format!("{key}.initial_kg_m"),
-                fuel.initial_kg_m,
-                Some(0.0),
-                MAX_FUEL_KG_M,
-                "kg/m",
-            )?;
-            if config.fuel[..k].iter().any(|f| f.name == fuel.name) {
-                return Err(StructureError::invalid(
-                    file,
-                    format!("{key}.name"),
-                    format!("{:?}", fuel.name),
-                    "fuel region names must be unique",
-                ));
-            }
-            let mut indices = Vec::new();
-            for (s, name) in fuel.segments.iter().enumerate() {
-                let Some(index) = segments.iter().position(|seg| &seg.name == name) else {
-                    let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
-                    return Err(StructureError::invalid(
-                        file,
-                        format!("{key}.segments[{s}]"),
-                        format!("{name:?}"),
-                        format!("one of the segment names {names:?}"),
-                    ));
-                };
-                if !indices.contains(&index) {
-                    indices.push(index);
-                }
-            }
-            if indices.is_empty() {
-                return Err(StructureError::invalid(
-                    file,
-                    format!("{key}.segments"),
-                    "[]",
-                    "at least one segment name",
-                ));
-            }
-            fuel_regions.push(FuelRegion {
-                name: fuel.name.clone(),
-                segments: indices,
-                initial_kg_m: fuel.initial_kg_m,
-            });
+                &format!("{key}.section"),
+                &seg.section,
+            )?);
         }
+        let segments = place_segments(file, config, &geometries)?;
+        let fuel_regions = fuel_regions(file, config, &segments)?;
         Ok(Self {
             name: config.name.clone(),
             source: source.to_path_buf(),
@@ -599,6 +457,180 @@ impl Vehicle {
         Self::from_toml_str(text, Path::new("assets/vehicles/x51a.toml"))
             .expect("the bundled default vehicle is valid")
     }
+}
+
+/// The geometry of one section as written (checked), None for a blend (resolved from its
+/// neighbours by [`place_segments`]); `key` names the section in messages.
+fn section_geometry(
+    file: &Path,
+    key: &str,
+    section: &SectionConfig,
+) -> Result<Option<Geometry>, StructureError> {
+    Ok(match *section {
+        SectionConfig::CircularTube {
+            outer_diameter_m,
+            wall_m,
+        } => {
+            check_length(file, &format!("{key}.outer_diameter_m"), outer_diameter_m)?;
+            check_wall(file, &format!("{key}.wall_m"), wall_m, outer_diameter_m)?;
+            let (area_m2, second_moment_m4) = circular_tube(outer_diameter_m, wall_m);
+            Some(Geometry::Constant {
+                area_m2,
+                second_moment_m4,
+            })
+        }
+        SectionConfig::RectangularTube {
+            width_m,
+            height_m,
+            wall_m,
+        } => {
+            check_length(file, &format!("{key}.width_m"), width_m)?;
+            check_length(file, &format!("{key}.height_m"), height_m)?;
+            check_wall(
+                file,
+                &format!("{key}.wall_m"),
+                wall_m,
+                width_m.min(height_m),
+            )?;
+            let (area_m2, second_moment_m4) = rectangular_tube(width_m, height_m, wall_m);
+            Some(Geometry::Constant {
+                area_m2,
+                second_moment_m4,
+            })
+        }
+        SectionConfig::SquareTube { side_m, wall_m } => {
+            check_length(file, &format!("{key}.side_m"), side_m)?;
+            check_wall(file, &format!("{key}.wall_m"), wall_m, side_m)?;
+            let (area_m2, second_moment_m4) = rectangular_tube(side_m, side_m, wall_m);
+            Some(Geometry::Constant {
+                area_m2,
+                second_moment_m4,
+            })
+        }
+        SectionConfig::TaperedBox {
+            width_m,
+            height_start_m,
+            height_end_m,
+            wall_m,
+        } => {
+            check_length(file, &format!("{key}.width_m"), width_m)?;
+            check_length(file, &format!("{key}.height_start_m"), height_start_m)?;
+            check_length(file, &format!("{key}.height_end_m"), height_end_m)?;
+            let smallest = width_m.min(height_start_m).min(height_end_m);
+            check_wall(file, &format!("{key}.wall_m"), wall_m, smallest)?;
+            Some(Geometry::TaperedBox {
+                width_m,
+                height_m: [height_start_m, height_end_m],
+                wall_m,
+            })
+        }
+        SectionConfig::Blend => None,
+    })
+}
+
+/// The segments placed end to end from x = 0, blends made linear between their neighbours' ends.
+fn place_segments(
+    file: &Path,
+    config: &VehicleConfig,
+    geometries: &[Option<Geometry>],
+) -> Result<Vec<Segment>, StructureError> {
+    let mut segments = Vec::with_capacity(config.segment.len());
+    let mut x = 0.0;
+    for (k, seg) in config.segment.iter().enumerate() {
+        let key = format!("segment[{k}].section");
+        let length = seg.length_m;
+        let geometry = match &geometries[k] {
+            Some(g) => g.clone(),
+            None => {
+                let neighbour =
+                    |j: Option<usize>| j.and_then(|j| geometries.get(j).cloned().flatten());
+                let (Some(before), Some(after)) =
+                    (neighbour(k.checked_sub(1)), neighbour(Some(k + 1)))
+                else {
+                    return Err(StructureError::invalid(
+                        file,
+                        format!("{key}.shape"),
+                        "\"blend\"",
+                        "a blend needs a non-blend segment on both sides",
+                    ));
+                };
+                let prev_len = config.segment[k - 1].length_m;
+                let next_len = config.segment[k + 1].length_m;
+                let start = before.at(1.0, prev_len);
+                let end = after.at(0.0, next_len);
+                Geometry::Linear {
+                    area_m2: [start.area_m2, end.area_m2],
+                    second_moment_m4: [start.second_moment_m4, end.second_moment_m4],
+                }
+            }
+        };
+        segments.push(Segment {
+            name: seg.name.clone(),
+            x_start_m: x,
+            x_end_m: x + length,
+            material: seg.material.unwrap_or(config.material),
+            geometry,
+        });
+        x += length;
+    }
+    Ok(segments)
+}
+
+/// The fuel regions, each on the named segments (unique names, fuel in range).
+fn fuel_regions(
+    file: &Path,
+    config: &VehicleConfig,
+    segments: &[Segment],
+) -> Result<Vec<FuelRegion>, StructureError> {
+    let mut fuel_regions = Vec::with_capacity(config.fuel.len());
+    for (k, fuel) in config.fuel.iter().enumerate() {
+        let key = format!("fuel[{k}]");
+        check_range(
+            file,
+            &format!("{key}.initial_kg_m"),
+            fuel.initial_kg_m,
+            Some(0.0),
+            MAX_FUEL_KG_M,
+            "kg/m",
+        )?;
+        if config.fuel[..k].iter().any(|f| f.name == fuel.name) {
+            return Err(StructureError::invalid(
+                file,
+                format!("{key}.name"),
+                format!("{:?}", fuel.name),
+                "fuel region names must be unique",
+            ));
+        }
+        let mut indices = Vec::new();
+        for (s, name) in fuel.segments.iter().enumerate() {
+            let Some(index) = segments.iter().position(|seg| &seg.name == name) else {
+                let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
+                return Err(StructureError::invalid(
+                    file,
+                    format!("{key}.segments[{s}]"),
+                    format!("{name:?}"),
+                    format!("one of the segment names {names:?}"),
+                ));
+            };
+            if !indices.contains(&index) {
+                indices.push(index);
+            }
+        }
+        if indices.is_empty() {
+            return Err(StructureError::invalid(
+                file,
+                format!("{key}.segments"),
+                "[]",
+                "at least one segment name",
+            ));
+        }
+        fuel_regions.push(FuelRegion {
+            name: fuel.name.clone(),
+            segments: indices,
+            initial_kg_m: fuel.initial_kg_m,
+        });
+    }
+    Ok(fuel_regions)
 }
 
 #[cfg(test)]

@@ -41,6 +41,7 @@
 
 #![forbid(unsafe_code)]
 
+mod build;
 pub mod config;
 mod error;
 mod flight;

@@ -18,14 +18,14 @@
 //! Files: [`config`] (the `[analysis]` settings), [`summary`] (what a run reports),
 //! [`start`] (Ω₀, z(0)), [`dynamics`] (t ↦ A_z(t)), [`response`] (z, g, growth rate).
 
-mod config;
+pub(crate) mod config;
 mod dop853;
 mod dynamics;
 mod events;
 mod magnus;
 mod response;
 mod start;
-mod summary;
+pub(crate) mod summary;
 mod tracking_thread;
 
 pub use config::{AnalysisConfig, InitialState, IntegratorKind, MAX_MODES};
