@@ -52,12 +52,7 @@ fn main() {
             let show = |m: Option<f64>| m.map_or("none ≤ Ma 10".into(), |m| format!("{m:.3}"));
             let critical = bisect(&|m| k11(m) <= 0.0);
             let divergence = bisect(&|m| frozen(m).is_divergent());
-            let complex = bisect(&|m| {
-                frozen(m).undamped.iter().any(|u| {
-                    u.kind == ModeKind::Elastic
-                        && u.eigenvalue.im.abs() > 1e-9 * u.eigenvalue.norm()
-                })
-            });
+            let complex = bisect(&|m| frozen(m).undamped_coalesced());
             println!(
                 "| {basis:?} | {n} | {:.3} | {:.3} | {:.3} | {} | {} | {} |",
                 rest.diagonal_hz[r],

@@ -52,6 +52,14 @@ pub enum StructureError {
         /// What the observer said.
         source: ObserverError,
     },
+    /// The flight state at a time cannot be computed (the trajectory's error).
+    #[error("at t = {t_s} s: {cause}")]
+    Flight {
+        /// Simulation time (s).
+        t_s: f64,
+        /// What the trajectory said (in the message, not chained, so it is said once).
+        cause: trajectory::TrajectoryError,
+    },
     /// Numerical failure in the frozen-time analysis or the time integration.
     #[error("numerical failure at t = {t_s} s: {message}")]
     Numerical {

@@ -92,10 +92,9 @@ pub fn along_flight(
     let mut tracker = ModeTracker::new();
     let mut out = Vec::with_capacity(times.len());
     for &t in times {
-        let f = integrator.state_at(t).map_err(|e| StructureError::State {
-            t_s: t,
-            message: e.to_string(),
-        })?;
+        let f = integrator
+            .state_at(t)
+            .map_err(|cause| StructureError::Flight { t_s: t, cause })?;
         let load = LoadState {
             speed_m_s: hold_speed_m_s.unwrap_or(f.speed_m_s),
             ..LoadState::from_flight(&f)

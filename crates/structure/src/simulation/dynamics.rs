@@ -54,10 +54,7 @@ impl<'a> Dynamics<'a> {
     pub(super) fn flight_state(&mut self, t: f64) -> Result<FlightState, StructureError> {
         self.trajectory
             .state_at(t)
-            .map_err(|e| StructureError::State {
-                t_s: t,
-                message: e.to_string(),
-            })
+            .map_err(|cause| StructureError::Flight { t_s: t, cause })
     }
 
     fn load_from(&mut self, f: &FlightState) {

@@ -126,10 +126,7 @@ impl<'a> Simulation<'a> {
         let mut trajectory = flight.integrator();
         let f0 = trajectory
             .state_at(0.0)
-            .map_err(|e| StructureError::State {
-                t_s: 0.0,
-                message: e.to_string(),
-            })?;
+            .map_err(|cause| StructureError::Flight { t_s: 0.0, cause })?;
         let scaling = start::scaling(model, &f0);
         let mut growth_window = GrowthWindow::new(
             config.growth_window_periods * std::f64::consts::TAU / scaling.lowest_rad_s,

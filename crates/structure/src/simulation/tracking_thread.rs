@@ -54,10 +54,7 @@ pub(super) fn produce(
         let result = (|| {
             let f = trajectory
                 .state_at(t_s)
-                .map_err(|e| StructureError::State {
-                    t_s,
-                    message: e.to_string(),
-                })?;
+                .map_err(|cause| StructureError::Flight { t_s, cause })?;
             trajectory.forget_before(t_s);
             model.check_thermal(t_s, &f.thermal_weights)?;
             model.assemble_into(&LoadState::from_flight(&f), &mut matrices);
