@@ -30,10 +30,11 @@ pub mod fault;
 pub mod frozen;
 pub mod modal;
 pub mod model;
-pub mod observer;
 pub mod quadrature;
 pub mod reference;
 pub mod simulation;
+/// The observer interface of the flight loop (defined in [`simulation::observer`]).
+pub use simulation::observer;
 pub mod tracking;
 pub mod vehicle;
 

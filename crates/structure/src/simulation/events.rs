@@ -2,10 +2,10 @@
 //! and Mach milestones (docs/model.md §5). Each is found once and recorded in the summary; the
 //! loop hands the events to the observers in the order they are detected.
 
+use super::observer::{EventKind, RunEvent};
 use super::summary::{FlightInstant, RunSummary};
 use super::tracking_thread::TrackingInstant;
 use crate::error::StructureError;
-use crate::observer::{EventKind, RunEvent};
 use std::collections::VecDeque;
 use trajectory::{Flight, FlightEventKind, FlightState};
 

@@ -15,7 +15,8 @@
 //! on step ends. The [`events`] detectors watch all three. Frozen-time modes are tracked at
 //! `tracking_rate_hz` on their own integer clock.
 //!
-//! Files: [`config`] (the `[analysis]` settings), [`summary`] (what a run reports),
+//! Files: [`observer`] (what the loop tells the outside world), [`config`] (the `[analysis]`
+//! settings), [`summary`] (what a run reports),
 //! [`start`] (Ω₀, z(0)), [`dynamics`] (t ↦ A_z(t)), [`response`] (z, g, growth rate).
 
 pub(crate) mod config;
@@ -23,6 +24,7 @@ mod dop853;
 mod dynamics;
 mod events;
 mod magnus;
+pub mod observer;
 mod response;
 mod start;
 pub(crate) mod summary;
@@ -34,11 +36,11 @@ pub use summary::{FlightInstant, RunStatus, RunSummary};
 use crate::assembly::StructuralModel;
 use crate::error::StructureError;
 use crate::fault::InjectedFault;
-use crate::observer::{FlightObserver, ModesSample, ResponseSample, RunContext};
 use dop853::Dop853;
 use dynamics::Dynamics;
 use events::EventDetector;
 use magnus::Magnus;
+use observer::{FlightObserver, ModesSample, ResponseSample, RunContext};
 use response::{GrowthWindow, Response, StepCounts};
 use std::sync::atomic::{AtomicBool, Ordering};
 use tracking_thread::{TrackingClock, TrackingStream};

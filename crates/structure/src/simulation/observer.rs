@@ -4,8 +4,8 @@
 //! recorders (MCAP, Rerun) and summaries implement it. Records borrow from the loop: an
 //! observer that keeps data must copy it (and should keep no history: memory stays flat).
 
+use super::summary::RunSummary;
 use crate::basis::Basis;
-use crate::simulation::summary::RunSummary;
 use crate::tracking::TrackedMode;
 use crate::vehicle::Vehicle;
 use serde::Serialize;
