@@ -116,7 +116,7 @@ impl LoadState {
 /// M, C, K at one instant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SystemMatrices {
-    /// M (kg·m, in the basis' units).
+    /// M (kg between elastic functions, which are dimensionless; docs/model.md §1).
     pub mass: DMatrix<f64>,
     /// C.
     pub damping: DMatrix<f64>,
