@@ -2,7 +2,7 @@
 
 use hyperbeam::commands;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use std::process::ExitCode;
 
 /// Flight-structure simulator of axially moving free-free beams (supersonic/hypersonic vehicles).
@@ -25,6 +25,17 @@ enum Command {
     Run(commands::RunArgs),
     /// Recompute the paper's figures (PNG, SVG) and the validation page.
     Figures(hyperbeam::figures::FiguresArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff; `hyperbeam man | man -l -`), or write every page.
+    Man {
+        /// Write hyperbeam.1 and one page per subcommand into this directory instead.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -35,12 +46,54 @@ fn main() -> ExitCode {
         Command::Flight(args) => args.run(),
         Command::Run(args) => args.run(),
         Command::Figures(args) => hyperbeam::figures::figures_command(&args),
+        Command::Completions { shell } => completions(shell),
+        Command::Man { out } => man_pages(out.as_deref()),
     };
     match result {
         Ok(code) => code,
+        // A reader that closed our stdout (`| head`) ends the program quietly and successfully,
+        // as ripgrep does: what it wanted, it has.
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
         }
     }
+}
+
+/// The error, or one of its causes, is a write to a closed pipe.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// `hyperbeam completions SHELL`: the completion script from the same clap definitions.
+fn completions(shell: clap_complete::Shell) -> anyhow::Result<ExitCode> {
+    let mut stdout = hyperbeam::commands::output::stdout();
+    clap_complete::generate(shell, &mut Cli::command(), "hyperbeam", &mut stdout);
+    std::io::Write::flush(&mut stdout)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `hyperbeam man`: the manual page from the same clap definitions; with `--out DIR`, it and
+/// the page of every subcommand (`hyperbeam-sweep.1`, …) as files.
+fn man_pages(out: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
+    use anyhow::Context as _;
+    match out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("--out {}: cannot create directory", dir.display()))?;
+            clap_mangen::generate_to(Cli::command(), dir)
+                .with_context(|| format!("--out {}: cannot write the pages", dir.display()))?;
+        }
+        None => {
+            let mut stdout = hyperbeam::commands::output::stdout();
+            clap_mangen::Man::new(Cli::command()).render(&mut stdout)?;
+            std::io::Write::flush(&mut stdout)?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

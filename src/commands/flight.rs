@@ -1,10 +1,12 @@
 //! `hyperbeam flight`: a scenario's flight-state table (t, v, Mach, fuel, temperatures).
 
+use super::output;
 use super::state::check_finite;
 use anyhow::Result;
 use clap::Args;
 use scenario::Scenario;
 use serde_json::json;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -20,7 +22,7 @@ pub struct FlightArgs {
     #[arg(long)]
     json: bool,
     /// Row interval (s).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     every_s: f64,
 }
 
@@ -50,26 +52,30 @@ impl FlightArgs {
             let t_mean = temps.iter().sum::<f64>() / temps.len() as f64;
             rows.push((s, t_min, t_mean, t_max));
         }
+        let mut stdout = output::stdout();
         if args.json {
             let out: Vec<_> = rows
             .iter()
             .map(|(s, lo, mean, hi)| json!({"state": s, "temperature_min_k": lo, "temperature_mean_k": mean, "temperature_max_k": hi}))
             .collect();
-            println!(
+            writeln!(
+                stdout,
                 "{}",
                 serde_json::to_string_pretty(
                     &json!({"regions": regions, "events": flight.events(), "rows": out})
                 )?
-            );
+            )?;
         } else if args.csv {
             let fuel: Vec<String> = regions.iter().map(|r| format!("fuel_{r}_kg_m")).collect();
-            println!(
+            writeln!(
+                stdout,
                 "t_s,speed_m_s,mach,accel_m_s2,altitude_m,{},temperature_min_k,temperature_mean_k,temperature_max_k",
                 fuel.join(",")
-            );
+            )?;
             for (s, lo, mean, hi) in &rows {
                 let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| f.to_string()).collect();
-                println!(
+                writeln!(
+                    stdout,
                     "{},{},{},{},{},{},{lo},{mean},{hi}",
                     s.t_s,
                     s.speed_m_s,
@@ -77,12 +83,13 @@ impl FlightArgs {
                     s.accel_m_s2,
                     s.altitude_m,
                     fuel.join(",")
-                );
+                )?;
             }
         } else {
-            println!("{} — {}", scenario.name, scenario.file.description);
+            writeln!(stdout, "{} — {}", scenario.name, scenario.file.description)?;
             let fuel: Vec<String> = regions.iter().map(|r| format!("fuel {r}")).collect();
-            println!(
+            writeln!(
+                stdout,
                 "{:>8} {:>10} {:>7} {:>9} {:>28} {:>24}",
                 "t s",
                 "v m/s",
@@ -90,10 +97,11 @@ impl FlightArgs {
                 "v̇ m/s²",
                 fuel.join(" "),
                 "T min/mean/max K"
-            );
+            )?;
             for (s, lo, mean, hi) in &rows {
                 let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| format!("{f:.2}")).collect();
-                println!(
+                writeln!(
+                    stdout,
                     "{:>8.3} {:>10.3} {:>7.4} {:>9.3} {:>28} {:>8.2}/{:>7.2}/{:>7.2}",
                     s.t_s,
                     s.speed_m_s,
@@ -103,13 +111,14 @@ impl FlightArgs {
                     lo,
                     mean,
                     hi
-                );
+                )?;
             }
-            println!("\nevents:");
+            writeln!(stdout, "\nevents:")?;
             for e in flight.events() {
-                println!("  {e}");
+                writeln!(stdout, "  {e}")?;
             }
         }
+        stdout.flush()?;
         Ok(ExitCode::SUCCESS)
     }
 }

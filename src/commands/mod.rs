@@ -5,7 +5,7 @@
 pub mod flight;
 pub mod modes;
 mod modes_table;
-mod output;
+pub mod output;
 pub mod run;
 pub mod state;
 pub mod sweep;

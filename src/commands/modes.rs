@@ -1,10 +1,12 @@
 //! `hyperbeam modes`: the frozen-time modes at one flight state.
 
 use super::modes_table::{mode_json, print_modes_table};
+use super::output;
 use super::state::{StateArgs, check_finite};
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
+use std::io::Write;
 use std::process::ExitCode;
 use structure::frozen::analyze_load;
 use structure::tracking::ModeTracker;
@@ -15,10 +17,10 @@ pub struct ModesArgs {
     #[command(flatten)]
     state: StateArgs,
     /// Mach number.
-    #[arg(long, conflicts_with = "speed_m_s")]
+    #[arg(long, conflicts_with = "speed_m_s", allow_hyphen_values = true)]
     mach: Option<f64>,
     /// Speed (m/s).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     speed_m_s: Option<f64>,
     /// Print one JSON object.
     #[arg(long)]
@@ -44,6 +46,7 @@ impl ModesArgs {
         let frozen = analyze_load(&case.model, &case.at_speed(speed), 0.0)?;
         let rigid = case.model.basis().rigid_count();
         let tracked = ModeTracker::new().track(&frozen, rigid);
+        let mut stdout = output::stdout();
         if self.json {
             let out = json!({
                 "vehicle": case.model.vehicle().name,
@@ -58,16 +61,18 @@ impl ModesArgs {
                 "m_diagonal": frozen.m_diagonal,
                 "divergent": frozen.is_divergent(),
             });
-            println!("{}", serde_json::to_string_pretty(&out)?);
+            writeln!(stdout, "{}", serde_json::to_string_pretty(&out)?)?;
         } else {
-            println!("{}", case.label);
-            println!(
+            writeln!(stdout, "{}", case.label)?;
+            writeln!(
+                stdout,
                 "v = {speed:.3} m/s (Ma {:.4} at {sound} m/s), basis {:?}\n",
                 speed / sound,
                 case.model.basis().kind()
-            );
-            print_modes_table(&tracked);
-            println!(
+            )?;
+            print_modes_table(&mut stdout, &tracked)?;
+            writeln!(
+                stdout,
                 "\nK(1,1) = {:.6e}, M(1,1) = {:.6e}{}",
                 frozen.k_diagonal[rigid],
                 frozen.m_diagonal[rigid],
@@ -76,8 +81,9 @@ impl ModesArgs {
                 } else {
                     ""
                 }
-            );
+            )?;
         }
+        stdout.flush()?;
         Ok(ExitCode::SUCCESS)
     }
 }

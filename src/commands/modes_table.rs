@@ -1,6 +1,7 @@
 //! The tracked modes as the frozen-time commands print them (JSON object, text table).
 
 use serde_json::json;
+use std::io::Write;
 use structure::ModeKind;
 use structure::tracking::TrackedMode;
 
@@ -19,17 +20,19 @@ pub fn mode_json(m: &TrackedMode) -> serde_json::Value {
 }
 
 /// The modes as a text table: the three frequencies, σ and ζ.
-pub fn print_modes_table(modes: &[TrackedMode]) {
-    println!(
+pub fn print_modes_table(stdout: &mut impl Write, modes: &[TrackedMode]) -> std::io::Result<()> {
+    writeln!(
+        stdout,
         "{:>5}  {:<8} {:>12} {:>12} {:>12} {:>12} {:>10}",
         "mode", "kind", "diagonal Hz", "undamped Hz", "full Hz", "growth 1/s", "damping"
-    );
+    )?;
     for m in modes {
         let kind = match m.kind {
             ModeKind::Elastic => "elastic",
             ModeKind::Rigid => "rigid",
         };
-        println!(
+        writeln!(
+            stdout,
             "{:>5}  {:<8} {:>12.3} {:>12.3} {:>12.3} {:>12.4} {:>10.4}",
             m.mode,
             kind,
@@ -38,6 +41,7 @@ pub fn print_modes_table(modes: &[TrackedMode]) {
             m.frequency_hz,
             m.growth_rate_1_s,
             m.damping_ratio
-        );
+        )?;
     }
+    Ok(())
 }

@@ -1,7 +1,15 @@
 //! Output files: the directory checked before a long run, files renamed into place.
 
 use anyhow::{Context, Result};
+use std::io::{BufWriter, StdoutLock};
 use std::path::Path;
+
+/// Standard output, locked and buffered, for a command's tables. Writes return errors (a
+/// closed pipe among them, which `main` turns into a quiet exit) instead of panicking as
+/// `println!` does; flush it at the end to see the last one.
+pub fn stdout() -> BufWriter<StdoutLock<'static>> {
+    BufWriter::new(std::io::stdout().lock())
+}
 
 /// Write a file under a temporary name, then rename it into place.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {

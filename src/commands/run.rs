@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use recorder::{McapRecorder, RerunRecorder};
 use scenario::Scenario;
 use serde::Serialize;
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -57,7 +57,7 @@ pub struct RunArgs {
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Stop the flight at this time (s).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub until_s: Option<f64>,
     /// Integrator (overrides the scenario's).
     #[arg(long, value_enum)]
@@ -110,7 +110,10 @@ impl RunArgs {
         let mut flight = scenario.flight.clone();
         if let Some(t) = args.until_s {
             if !(t.is_finite() && t > 0.0) {
-                bail!("--until-s {t}: must be a number > 0");
+                bail!(
+                    "--until-s {}: must be a number > 0",
+                    super::state::compact(t)
+                );
             }
             if t < flight.t_end_s() {
                 flight = flight.with_end_s(t);
@@ -202,7 +205,7 @@ impl RunArgs {
         // Through a JSON value: the keys in alphabetical order, as the recordings store them.
         let text = serde_json::to_string_pretty(&serde_json::to_value(&summary_file)?)?;
         write_atomically(&summary_path, text.as_bytes())?;
-        print_summary(&summary, &scenario.name, &summary_path);
+        print_summary(&summary, &scenario.name, &summary_path)?;
         Ok(match summary.status {
             RunStatus::Completed => ExitCode::SUCCESS,
             RunStatus::Interrupted => ExitCode::from(130),
@@ -226,7 +229,8 @@ struct SummaryFile<'a> {
 }
 
 /// The summary as text on stdout.
-fn print_summary(s: &RunSummary, name: &str, path: &Path) {
+fn print_summary(s: &RunSummary, name: &str, path: &Path) -> std::io::Result<()> {
+    let mut stdout = super::output::stdout();
     let show = |i: &Option<FlightInstant>| match i {
         Some(i) => format!(
             "t = {:.4} s, Mach {:.3}, v = {:.1} m/s",
@@ -234,28 +238,41 @@ fn print_summary(s: &RunSummary, name: &str, path: &Path) {
         ),
         None => "none".into(),
     };
-    println!(
+    writeln!(
+        stdout,
         "{name}: {:?} at t = {:.4} s (Mach {:.3}), {:?} integrator, {} modes",
         s.status, s.t_end_s, s.mach_end, s.integrator, s.modes
-    );
+    )?;
     if let Some(e) = &s.error {
-        println!("  error: {e}");
+        writeln!(stdout, "  error: {e}")?;
     }
-    println!(
+    writeln!(
+        stdout,
         "  final log-growth g      {:.3} (amplitude × e^{:.1})",
         s.final_log_growth, s.final_log_growth
-    );
-    println!(
+    )?;
+    writeln!(
+        stdout,
         "  onset (g ≥ {:.3})       {}",
         s.onset_log_threshold,
         show(&s.onset)
-    );
-    println!("  frozen-time prediction  {}", show(&s.frozen_prediction));
-    println!("  K(1,1) ≤ 0              {}", show(&s.stiffness_critical));
-    println!("  divergence (M⁻¹K)       {}", show(&s.divergence));
-    println!(
+    )?;
+    writeln!(
+        stdout,
+        "  frozen-time prediction  {}",
+        show(&s.frozen_prediction)
+    )?;
+    writeln!(
+        stdout,
+        "  K(1,1) ≤ 0              {}",
+        show(&s.stiffness_critical)
+    )?;
+    writeln!(stdout, "  divergence (M⁻¹K)       {}", show(&s.divergence))?;
+    writeln!(
+        stdout,
         "  steps {} (+{} redone), {} tracking instants, wall {:.3} s",
         s.steps, s.rejected_steps, s.tracking_instants, s.wall_s
-    );
-    println!("  summary: {}", path.display());
+    )?;
+    writeln!(stdout, "  summary: {}", path.display())?;
+    stdout.flush()
 }

@@ -19,22 +19,22 @@ pub struct StateArgs {
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// Acceleration v̇ (m/s²).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub accel_m_s2: f64,
     /// Fuel per length in every fuel region (kg/m); default: full.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     fuel_kg_m: Option<f64>,
     /// Elastic modes (1..=60).
     #[arg(long)]
     modes: Option<usize>,
     /// Temperature field of the scenario's tables at this Mach (default: no heating).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     thermal_mach: Option<f64>,
     /// Galerkin basis (overrides the scenario's).
     #[arg(long, value_enum)]
     basis: Option<BasisArg>,
     /// Speed of sound that defines Mach (m/s).
-    #[arg(long, default_value_t = PAPER_SPEED_OF_SOUND_M_S)]
+    #[arg(long, default_value_t = PAPER_SPEED_OF_SOUND_M_S, allow_hyphen_values = true)]
     pub speed_of_sound_m_s: f64,
 }
 
@@ -58,9 +58,25 @@ pub struct FrozenCase {
 /// `value` finite and in [lo, hi], or an error naming the option `--name` and the range.
 pub fn check_finite(name: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
     if !(value.is_finite() && value >= lo && value <= hi) {
-        bail!("--{name} = {value}: must be a number in [{lo}, {hi}]");
+        bail!(
+            "--{name} = {}: must be a number in [{}, {}]",
+            compact(value),
+            compact(lo),
+            compact(hi)
+        );
     }
     Ok(())
+}
+
+/// A number as a message shows it: plain where that is short, in e-notation outside
+/// [1e-4, 1e6) (`1e300`, not 301 digits).
+pub fn compact(value: f64) -> String {
+    let magnitude = value.abs();
+    if value.is_finite() && magnitude != 0.0 && !(1e-4..1e6).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
 }
 
 impl StateArgs {

@@ -2,11 +2,13 @@
 //! divergence, growth and coalescence first show ([`SweepFindings`]).
 
 use super::modes_table::mode_json;
+use super::output;
 use super::state::StateArgs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
 use serde_json::json;
+use std::io::Write;
 use std::process::ExitCode;
 use structure::frozen::{FrozenPoint, SweepFindings, speed_sweep};
 
@@ -76,8 +78,9 @@ impl SweepArgs {
         let weights = case.base.thermal_weights.clone();
         let points = speed_sweep(&case.model, &case.base, sound, &machs, &|_| weights.clone())?;
         let findings = SweepFindings::of(&points, rigid);
+        let mut stdout = output::stdout();
         if self.csv {
-            print!("{}", csv(&points, rigid));
+            write!(stdout, "{}", csv(&points, rigid))?;
         } else if self.json {
             let summary = json!({
                 "critical_mach_diagonal": findings.stiffness_critical_mach,
@@ -98,13 +101,15 @@ impl SweepArgs {
                     modes: p.tracked.iter().map(mode_json).collect(),
                 })
                 .collect();
-            println!(
+            writeln!(
+                stdout,
                 "{}",
                 serde_json::to_string(&json!({ "rows": rows, "summary": summary }))?
-            );
+            )?;
         } else {
-            print_text(&case.label, &points, rigid, &findings);
+            print_text(&mut stdout, &case.label, &points, rigid, &findings)?;
         }
+        stdout.flush()?;
         Ok(ExitCode::SUCCESS)
     }
 }
@@ -145,40 +150,53 @@ fn csv(points: &[FrozenPoint], rigid: usize) -> String {
 }
 
 /// About 40 rows of the sweep and the findings, as text.
-fn print_text(label: &str, points: &[FrozenPoint], rigid: usize, findings: &SweepFindings) {
-    println!("{label}");
-    println!(
+fn print_text(
+    stdout: &mut impl Write,
+    label: &str,
+    points: &[FrozenPoint],
+    rigid: usize,
+    findings: &SweepFindings,
+) -> std::io::Result<()> {
+    writeln!(stdout, "{label}")?;
+    writeln!(
+        stdout,
         "{:>8} {:>12} {:>12} {:>12} {:>12}",
         "Mach", "K(1,1)", "f1 diag Hz", "f1 full Hz", "max σ 1/s"
-    );
+    )?;
     let every = (points.len() / 40).max(1);
     for (i, p) in points.iter().enumerate() {
         if i % every == 0 || i + 1 == points.len() {
-            println!(
+            writeln!(
+                stdout,
                 "{:>8.3} {:>12.4e} {:>12.3} {:>12.3} {:>12.4}",
                 p.mach,
                 p.frozen.k_diagonal[rigid],
                 p.tracked[0].diagonal_hz,
                 p.tracked[0].frequency_hz,
                 p.frozen.max_growth_rate_1_s()
-            );
+            )?;
         }
     }
     let show = |v: Option<f64>| v.map_or("none in range".to_string(), |m| format!("Ma {m:.4}"));
-    println!(
+    writeln!(
+        stdout,
         "\nK(1,1) <= 0 first at:           {}",
         show(findings.stiffness_critical_mach)
-    );
-    println!(
+    )?;
+    writeln!(
+        stdout,
         "M⁻¹K real eigenvalue <= 0 at:   {}",
         show(findings.divergence_mach)
-    );
-    println!(
+    )?;
+    writeln!(
+        stdout,
         "M⁻¹K complex pair first at:     {}",
         show(findings.undamped_coalescence_mach)
-    );
-    println!(
+    )?;
+    writeln!(
+        stdout,
         "first growth (σ > 0) at:        {}",
         show(findings.first_growth_mach)
-    );
+    )?;
+    Ok(())
 }

@@ -49,6 +49,7 @@ pub use plot::{
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -108,13 +109,16 @@ pub fn figures_command(args: &FiguresArgs) -> Result<ExitCode> {
         .with_context(|| format!("{}: cannot write", page.display()))?;
     bar.inc(1);
     bar.finish_and_clear();
-    println!(
+    let mut stdout = crate::commands::output::stdout();
+    writeln!(
+        stdout,
         "{} figures ({} files) in {}, page {}",
         figs.len(),
         written.len(),
         image_dir.display(),
         page.display()
-    );
-    println!("wall time {:.2} s", clock.elapsed().as_secs_f64());
+    )?;
+    writeln!(stdout, "wall time {:.2} s", clock.elapsed().as_secs_f64())?;
+    stdout.flush()?;
     Ok(ExitCode::SUCCESS)
 }
