@@ -121,7 +121,7 @@ impl RunArgs {
         }
         ensure_writable_dir(&args.out)?;
         let model = scenario.model(Some(config.modes));
-        let options = scenario.recording.clone();
+        let options = &scenario.recording;
 
         // Recordings are written under `.partial` names and renamed when finalised, so a run
         // killed hard never leaves a complete-looking file, nor replaces an earlier good one.

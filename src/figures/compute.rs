@@ -110,7 +110,7 @@ pub fn sweep_machs() -> Vec<f64> {
 }
 
 /// The figures' points of a frozen-time study of `model`.
-fn figure_points(study: Vec<frozen::FrozenPoint>, model: &StructuralModel) -> Vec<FigurePoint> {
+fn figure_points(study: &[frozen::FrozenPoint], model: &StructuralModel) -> Vec<FigurePoint> {
     let rigid = model.basis().rigid_count();
     study
         .iter()
@@ -127,7 +127,7 @@ fn speed_sweep(
     weights: &(dyn Fn(f64) -> Vec<f64> + Sync),
 ) -> Result<Vec<FigurePoint>> {
     let study = frozen::speed_sweep(model, base, sound_m_s, machs, weights)?;
-    Ok(figure_points(study, model))
+    Ok(figure_points(&study, model))
 }
 
 /// [`frozen::along_flight`] of a scenario's flight as figure points.
@@ -138,7 +138,7 @@ fn along_flight(
     hold_speed_m_s: Option<f64>,
 ) -> Result<Vec<FigurePoint>> {
     let study = frozen::along_flight(&scenario.flight, model, times, hold_speed_m_s)?;
-    Ok(figure_points(study, model))
+    Ok(figure_points(&study, model))
 }
 
 /// The load of a scenario's flight at t = 0 (its constant state for the constant-speed cases).
@@ -303,7 +303,7 @@ fn speed_sweep_stage(dir: &Path, machs: &[f64]) -> Result<SpeedSweep> {
         base.thermal_weights.clone()
     })?;
     let findings = SweepFindings::of(&study, model.basis().rigid_count());
-    let sweep = figure_points(study, &model);
+    let sweep = figure_points(&study, &model);
     let critical_mach_k11 =
         frozen::stiffness_zero_speed_m_s(&model, &base, 0).map(|v| v / sound_m_s);
     let critical_mach_k22 =
