@@ -5,6 +5,7 @@
 //! integration) and `recorder` (MCAP, Rerun) crates. See ARCHITECTURE.md for the data flow.
 
 pub mod commands;
+pub mod exit;
 pub mod figures;
 
 /// Scenario files (the `scenario` crate).

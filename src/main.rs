@@ -3,11 +3,12 @@
 use hyperbeam::commands;
 
 use clap::{CommandFactory, Parser, Subcommand};
+use hyperbeam::exit::Exit;
 use std::process::ExitCode;
 
 /// Flight-structure simulator of axially moving free-free beams (supersonic/hypersonic vehicles).
 #[derive(Parser)]
-#[command(name = "hyperbeam", version, about)]
+#[command(name = "hyperbeam", version, about, after_help = hyperbeam::exit::TABLE)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -53,12 +54,39 @@ fn main() -> ExitCode {
         Ok(code) => code,
         // A reader that closed our stdout (`| head`) ends the program quietly and successfully,
         // as ripgrep does: what it wanted, it has.
-        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => Exit::Success.into(),
         Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            eprintln!("error: {}", message(&e));
+            if is_output_failure(&e) {
+                Exit::OutputFailure.into()
+            } else {
+                Exit::BadInput.into()
+            }
         }
     }
+}
+
+/// The error and its causes, each cause added unless the text before holds it already.
+fn message(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+        }
+    }
+    text
+}
+
+/// The error, or one of its causes, is a failure to write an output file.
+fn is_output_failure(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause.is::<recorder::OutputError>()
+            || cause
+                .downcast_ref::<recorder::RecorderError>()
+                .is_some_and(recorder::RecorderError::is_output_failure)
+    })
 }
 
 /// The error, or one of its causes, is a write to a closed pipe.

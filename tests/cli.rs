@@ -1077,7 +1077,7 @@ fn connect_streams_the_run_to_a_live_server() {
 }
 
 /// `run --connect` to a port where nothing listens: a clean failure, not a hang or a panic:
-/// exit code 1 (a failed run, README), summary.json saying "failed" with the viewer URL in the
+/// exit code 74 (an output failure, README), summary.json saying "failed" with the viewer URL in the
 /// reason. Guards against a lost live stream reported as success, a panic in the gRPC sink,
 /// and a run that never returns. The wait is bounded (the recorder's flush to a viewer gives up
 /// after 60 s, `VIEWER_FLUSH_TIMEOUT`; 120 s leaves room on a loaded machine), so a hang fails
@@ -1122,7 +1122,7 @@ fn connect_to_a_closed_port_fails_cleanly() {
     let out = child.wait_with_output().expect("output");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
-    assert_eq!(exit.and_then(|e| e.code()), Some(1), "{stderr}");
+    assert_eq!(exit.and_then(|e| e.code()), Some(74), "{stderr}");
     let summary = summary_json(dir.path());
     assert_eq!(summary["status"], "failed");
     let error = summary["error"].as_str().expect("error message");

@@ -1,8 +1,9 @@
-//! Output files: the directory checked before a long run, files renamed into place.
+//! Output files: the directory checked before a long run, files renamed into place only when
+//! complete ([`recorder::OutputFile`]), standard output that reports its errors.
 
-use anyhow::{Context, Result};
-use std::io::{BufWriter, StdoutLock};
-use std::path::Path;
+use recorder::{OutputError, OutputFile};
+use std::io::{BufWriter, StdoutLock, Write};
+use std::path::{Path, PathBuf};
 
 /// Standard output, locked and buffered, for a command's tables. Writes return errors (a
 /// closed pipe among them, which `main` turns into a quiet exit) instead of panicking as
@@ -11,22 +12,45 @@ pub fn stdout() -> BufWriter<StdoutLock<'static>> {
     BufWriter::new(std::io::stdout().lock())
 }
 
-/// Write a file under a temporary name, then rename it into place.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("json.partial");
-    std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("{}: cannot rename into place", path.display()))?;
+/// Write `bytes` as `PATH.partial`, then commit it to `path` (fsync, rename): `path` is the
+/// previous file or the new complete one, whatever fails.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<PathBuf, OutputError> {
+    let mut file = OutputFile::create(path)?;
+    file.write_all(bytes).map_err(|source| OutputError {
+        path: file.partial_path().to_owned(),
+        step: "write",
+        source,
+    })?;
+    file.commit()
+}
+
+/// Reads the output testing hook (`HYPERBEAM_INJECT_OUTPUT_FAULT`, [`recorder::OutputFault`])
+/// before anything is written: a malformed value is bad input; a set one is announced.
+pub fn announce_output_fault() -> anyhow::Result<()> {
+    match recorder::OutputFault::from_env() {
+        Err(message) => anyhow::bail!("{message}"),
+        Ok(Some(fault)) => eprintln!(
+            "warning: {}={fault}: writing this file fails on purpose (testing hook)",
+            recorder::OutputFault::VARIABLE
+        ),
+        Ok(None) => {}
+    }
     Ok(())
 }
 
 /// Check that a directory can be written, before a long run starts.
-pub fn ensure_writable_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("--out {}: cannot create directory", dir.display()))?;
+pub fn ensure_writable_dir(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError {
+        path: dir.to_owned(),
+        step: "create the directory",
+        source,
+    })?;
     let probe = dir.join(".hyperbeam-write-test");
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("--out {}: directory is not writable", dir.display()))?;
+    std::fs::write(&probe, b"").map_err(|source| OutputError {
+        path: dir.to_owned(),
+        step: "write into the directory",
+        source,
+    })?;
     std::fs::remove_file(&probe).ok();
     Ok(())
 }

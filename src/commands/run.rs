@@ -1,6 +1,7 @@
 //! `hyperbeam run`: a scenario in the time domain, recorded to MCAP and Rerun.
 
 use super::output::{ensure_writable_dir, write_atomically};
+use crate::exit::Exit;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -83,7 +84,8 @@ pub enum IntegratorArg {
 }
 
 impl RunArgs {
-    /// Run the scenario; exit 0 when complete, 130 when interrupted, 1 on numerical failure.
+    /// Run the scenario; exit 0 when complete, 130 when interrupted, 1 on a numerical failure,
+    /// 74 when an output could not be written ([`Exit`]).
     pub fn run(&self) -> Result<ExitCode> {
         let args = self;
         let scenario = Scenario::load(&args.scenario)?;
@@ -100,6 +102,7 @@ impl RunArgs {
             }
             Err(_) => None,
         };
+        super::output::announce_output_fault()?;
         let mut config = scenario.file.analysis.clone();
         if let Some(integrator) = args.integrator {
             config.integrator = match integrator {
@@ -123,27 +126,22 @@ impl RunArgs {
         let model = scenario.model(Some(config.modes));
         let options = &scenario.recording;
 
-        // Recordings are written under `.partial` names and renamed when finalised, so a run
-        // killed hard never leaves a complete-looking file, nor replaces an earlier good one.
+        // Recordings are written under `.partial` names and renamed when complete, so a run
+        // that fails to write, or is killed hard, never leaves a complete-looking file, nor
+        // replaces an earlier good one.
         let mcap_path = args.out.join("flight.mcap");
         let rrd_path = args.out.join("flight.rrd");
-        let partial = |p: &Path| {
-            p.with_extension(format!(
-                "{}.partial",
-                p.extension().and_then(|e| e.to_str()).unwrap_or("")
-            ))
-        };
         let mut mcap = if args.no_mcap {
             None
         } else {
-            Some(McapRecorder::create(&partial(&mcap_path), options.clone())?)
+            Some(McapRecorder::create(&mcap_path, options.clone())?)
         };
         let mut rerun = match (args.no_rrd, &args.connect) {
             (true, None) => None,
             (true, Some(url)) => Some(RerunRecorder::connect(url, options.clone())?),
-            (false, None) => Some(RerunRecorder::save(&partial(&rrd_path), options.clone())?),
+            (false, None) => Some(RerunRecorder::save(&rrd_path, options.clone())?),
             (false, Some(url)) => Some(RerunRecorder::save_and_connect(
-                &partial(&rrd_path),
+                &rrd_path,
                 url,
                 options.clone(),
             )?),
@@ -183,17 +181,23 @@ impl RunArgs {
             .fault(fault)
             .run(&mut fanout, &cancel);
         drop(fanout);
+        progress.bar.finish_and_clear();
+        // (final name, committed?) of each recording asked for.
+        let recordings = [
+            mcap.as_ref().map(|m| (&mcap_path, m.committed().is_some())),
+            rerun
+                .as_ref()
+                .filter(|_| !args.no_rrd)
+                .map(|r| (&rrd_path, r.committed().is_some())),
+        ];
         drop(mcap);
         drop(rerun);
-        progress.bar.finish_and_clear();
-        let mut files = Vec::new();
-        for (wanted, path) in [(!args.no_mcap, &mcap_path), (!args.no_rrd, &rrd_path)] {
-            if wanted {
-                std::fs::rename(partial(path), path)
-                    .with_context(|| format!("{}: cannot rename into place", path.display()))?;
-                files.push(path.display().to_string());
-            }
-        }
+        let files = recordings
+            .iter()
+            .flatten()
+            .filter(|(_, committed)| *committed)
+            .map(|(path, _)| path.display().to_string())
+            .collect();
 
         let summary_file = SummaryFile {
             run: &summary,
@@ -206,11 +210,21 @@ impl RunArgs {
         let text = serde_json::to_string_pretty(&serde_json::to_value(&summary_file)?)?;
         write_atomically(&summary_path, text.as_bytes())?;
         print_summary(&summary, &scenario.name, &summary_path)?;
-        Ok(match summary.status {
-            RunStatus::Completed => ExitCode::SUCCESS,
-            RunStatus::Interrupted => ExitCode::from(130),
-            RunStatus::Failed => ExitCode::from(1),
-        })
+        let mut exit = match summary.status {
+            RunStatus::Completed => Exit::Success,
+            RunStatus::Interrupted => Exit::Interrupted,
+            RunStatus::Failed => Exit::NumericalFailure,
+        };
+        for (path, _) in recordings.iter().flatten().filter(|(_, ok)| !ok) {
+            eprintln!(
+                "error: {}: not written completely (see the summary's error); what was \
+                 written is in {}",
+                path.display(),
+                recorder::partial_path(path).display()
+            );
+            exit = Exit::OutputFailure;
+        }
+        Ok(exit.into())
     }
 }
 

@@ -68,16 +68,7 @@ pub fn check_finite(name: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
     Ok(())
 }
 
-/// A number as a message shows it: plain where that is short, in e-notation outside
-/// [1e-4, 1e6) (`1e300`, not 301 digits).
-pub fn compact(value: f64) -> String {
-    let magnitude = value.abs();
-    if value.is_finite() && magnitude != 0.0 && !(1e-4..1e6).contains(&magnitude) {
-        format!("{value:e}")
-    } else {
-        format!("{value}")
-    }
-}
+pub use trajectory::compact;
 
 impl StateArgs {
     /// The case the arguments describe, every value checked.

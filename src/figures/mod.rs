@@ -71,6 +71,7 @@ pub struct FiguresArgs {
 /// `hyperbeam figures`.
 pub fn figures_command(args: &FiguresArgs) -> Result<ExitCode> {
     let clock = std::time::Instant::now();
+    crate::commands::output::announce_output_fault()?;
     let (page_dir, image_dir, prefix) = match &args.out {
         Some(dir) => (dir.clone(), dir.clone(), String::new()),
         None => (
@@ -105,8 +106,10 @@ pub fn figures_command(args: &FiguresArgs) -> Result<ExitCode> {
         bar.inc(1);
     }
     let page = page_dir.join("validation.md");
-    std::fs::write(&page, validation_markdown(&results, &prefix))
-        .with_context(|| format!("{}: cannot write", page.display()))?;
+    crate::commands::output::write_atomically(
+        &page,
+        validation_markdown(&results, &prefix).as_bytes(),
+    )?;
     bar.inc(1);
     bar.finish_and_clear();
     let mut stdout = crate::commands::output::stdout();

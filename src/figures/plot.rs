@@ -675,24 +675,52 @@ fn draw_colour_bar<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Write `DIR/NAME.png` and `DIR/NAME.svg`.
+/// Write `DIR/NAME.png` and `DIR/NAME.svg`, each renamed into place only when complete
+/// ([`recorder::OutputFile`]).
 pub fn render(fig: &Figure, dir: &Path) -> Result<[PathBuf; 2]> {
     register_font()?;
     let png = dir.join(format!("{}.png", fig.name));
     let svg = dir.join(format!("{}.svg", fig.name));
+    let (w, h) = fig.size;
+    let mut rgb = vec![0_u8; w as usize * h as usize * 3];
     {
-        let root = BitMapBackend::new(&png, fig.size).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut rgb, fig.size).into_drawing_area();
         draw_figure(&root, fig).with_context(|| format!("{}", png.display()))?;
-        root.present()
-            .map_err(plot_error)
-            .with_context(|| format!("{}: cannot write", png.display()))?;
+        root.present().map_err(plot_error)?;
     }
+    write_png(&png, &rgb, fig.size)?;
+    let mut text = String::new();
     {
-        let root = SVGBackend::new(&svg, fig.size).into_drawing_area();
+        let root = SVGBackend::with_string(&mut text, fig.size).into_drawing_area();
         draw_figure(&root, fig).with_context(|| format!("{}", svg.display()))?;
-        root.present()
-            .map_err(plot_error)
-            .with_context(|| format!("{}: cannot write", svg.display()))?;
+        root.present().map_err(plot_error)?;
     }
+    crate::commands::output::write_atomically(&svg, text.as_bytes())?;
     Ok([png, svg])
+}
+
+/// The RGB pixels as a PNG file, encoded as plotters' own bitmap encoder does (image's
+/// `PngEncoder` with its defaults, through a `BufWriter`).
+fn write_png(path: &Path, rgb: &[u8], (w, h): (u32, u32)) -> Result<()> {
+    use image::ImageEncoder as _;
+    let file = recorder::OutputFile::create(path)?;
+    let partial = file.partial_path().to_owned();
+    let mut out = std::io::BufWriter::new(file);
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| match e {
+            image::ImageError::IoError(source) => anyhow::Error::new(recorder::OutputError {
+                path: partial.clone(),
+                step: "write",
+                source,
+            }),
+            other => anyhow!("{}: cannot encode: {other}", partial.display()),
+        })?;
+    let file = out.into_inner().map_err(|e| recorder::OutputError {
+        path: partial,
+        step: "write",
+        source: e.into_error(),
+    })?;
+    file.commit()?;
+    Ok(())
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum RecorderError {
     /// A sampling option is not a positive finite number (or a count is zero).
-    #[error("recorder option `{name}` = {value} is invalid: {reason}")]
+    #[error("recorder option `{name}` = {} is invalid: {reason}", trajectory::compact(*value))]
     InvalidOption {
         /// Option name, as in [`crate::RecordingOptions`].
         name: &'static str,
@@ -24,8 +24,11 @@ pub enum RecorderError {
         #[source]
         source: std::io::Error,
     },
+    /// Creating, flushing, syncing or renaming an output file failed ([`crate::OutputFile`]).
+    #[error(transparent)]
+    Output(#[from] crate::output_file::OutputError),
     /// The MCAP writer failed.
-    #[error("MCAP error on {path}: {source}")]
+    #[error("MCAP error on {path}: {}", mcap_message(source))]
     Mcap {
         /// The `.mcap` file.
         path: PathBuf,
@@ -80,6 +83,31 @@ pub enum RecorderError {
         /// The method called.
         call: &'static str,
     },
+}
+
+/// The MCAP error's text, with the operating system's error when it is one (the writer's own
+/// text for it does not say which).
+fn mcap_message(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => io.to_string(),
+        other => other.to_string(),
+    }
+}
+
+impl RecorderError {
+    /// Writing the file (or the stream to the viewer) failed: what was written is incomplete.
+    /// The other errors (an invalid option, a call out of order, data that did not serialise)
+    /// leave the file as valid as it was.
+    pub fn is_output_failure(&self) -> bool {
+        matches!(
+            self,
+            Self::Io { .. }
+                | Self::Output(_)
+                | Self::Mcap { .. }
+                | Self::Rerun { .. }
+                | Self::RerunFlush { .. }
+        )
+    }
 }
 
 impl From<scenario::InvalidRecordingOption> for RecorderError {

@@ -10,6 +10,14 @@
 //! - [`RerunRecorder`]: an `.rrd` file and/or a live Rerun viewer (rerun 0.36.3), with a
 //!   blueprint.
 //!
+//! ## Files are complete or absent
+//!
+//! Both recorders write `NAME.partial` through [`OutputFile`] and rename it to `NAME` on a
+//! complete `finish` (flushed, fsynced); after any write error the file keeps its `.partial`
+//! name, and the error (file and OS error) reaches the run at the next sample. The `.rrd` goes
+//! through a log sink of this crate that reports its write errors (Rerun's own file sink only
+//! logs them). `committed()` tells whether the file reached its final name.
+//!
 //! ## One time axis
 //!
 //! Every record is stamped with *simulation* time. For samples it comes from the integer index,
@@ -65,9 +73,11 @@ mod mcap_header;
 mod mcap_recorder;
 mod messages;
 mod options;
+pub mod output_file;
 mod rerun_batches;
 mod rerun_blueprint;
 mod rerun_recorder;
+mod rrd_file;
 mod schemas;
 mod writer_thread;
 
@@ -77,6 +87,7 @@ pub use mcap_recorder::{
     ATTACHMENT_SCENARIO, ATTACHMENT_SUMMARY, METADATA_RUN, METADATA_SUMMARY, McapRecorder,
     TOPIC_BEAM, TOPIC_EVENTS, TOPIC_FLIGHT_STATE, TOPIC_MODES, TOPIC_RESPONSE, TOPIC_TEMPERATURE,
 };
+pub use output_file::{OutputError, OutputFault, OutputFile, partial_path};
 pub use rerun_recorder::{
     APPLICATION_ID, ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE,
     ENTITY_LOG_GROWTH, ENTITY_Q, ENTITY_Q_DOT, ENTITY_SCENARIO, ENTITY_SUMMARY,

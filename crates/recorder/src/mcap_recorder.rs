@@ -13,6 +13,7 @@ use crate::messages::{
     write_mode_label,
 };
 use crate::options::{Decimator, index_to_ns, seconds_to_ns};
+use crate::output_file::OutputFile;
 use crate::writer_thread::{McapWriter, Stopped, WriterThread};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, McapError, WriteOptions};
@@ -20,8 +21,7 @@ use serde::Serialize;
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use structure::observer::{
     FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext, RunEvent,
@@ -98,24 +98,29 @@ struct McapSession {
 /// as if it were written on the calling thread, a periodic flush waits for the writer, and a
 /// write error comes back from the next flush, at the latest from `finish`.
 pub struct McapRecorder {
+    /// The file being written (`NAME.partial`); renamed to `NAME` on a complete finish.
     path: PathBuf,
     options: RecordingOptions,
     /// The writer when it is on this thread: before the first sample and after the last (or
     /// when no thread could be started, or after the thread stopped on an error).
     writer: Option<McapWriter>,
     /// The writer thread, between `start` and `finish`.
-    thread: Option<WriterThread<BufWriter<File>>>,
+    thread: Option<WriterThread<BufWriter<OutputFile>>>,
     run: Option<McapSession>,
+    /// A write failed: the file is not complete and is never committed.
+    failed: bool,
+    /// The final name, once the file is complete and renamed there.
+    committed: Option<PathBuf>,
 }
 
 impl McapRecorder {
-    /// Creates (truncates) the file and writes the MCAP header.
+    /// Creates (truncates) `PATH.partial` and writes the MCAP header; a complete `finish`
+    /// renames it to `path` ([`OutputFile`]).
     pub fn create(path: &Path, options: RecordingOptions) -> Result<Self, RecorderError> {
         options.validate()?;
-        let file = File::create(path).map_err(|source| RecorderError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let file = OutputFile::create(path)?;
+        let path = file.partial_path().to_owned();
+        let path = path.as_path();
         let writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .compression_level(ZSTD_LEVEL)
@@ -134,12 +139,28 @@ impl McapRecorder {
             writer: Some(writer),
             thread: None,
             run: None,
+            failed: false,
+            committed: None,
         })
     }
 
-    /// The file being written.
+    /// The file being written (`NAME.partial`).
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// The final name, once `finish` has completed the file and renamed it there; None
+    /// before, or when a write failed (what was written is at [`Self::path`]).
+    pub fn committed(&self) -> Option<&Path> {
+        self.committed.as_deref()
+    }
+
+    /// Notes a failed write: from then on the file is not committed.
+    fn watch<T>(&mut self, result: Result<T, RecorderError>) -> Result<T, RecorderError> {
+        if let Err(e) = &result {
+            self.failed |= e.is_output_failure();
+        }
+        result
     }
 
     fn mcap_error(&self, source: mcap::McapError) -> RecorderError {
@@ -519,6 +540,15 @@ impl McapRecorder {
     }
 
     fn end(&mut self, summary: &serde_json::Value) -> Result<(), RecorderError> {
+        if self.failed {
+            // Reported already; the writer's drop closes what it can of the partial file.
+            if let Some(thread) = self.thread.take() {
+                drop(thread.join());
+            }
+            self.writer = None;
+            self.run = None;
+            return Ok(());
+        }
         if let Some(thread) = self.thread.take() {
             let (writer, result) = thread.join();
             self.writer = writer;
@@ -550,12 +580,15 @@ impl McapRecorder {
             })
             .map_err(|e| self.mcap_error(e))?;
         writer.finish().map_err(|e| self.mcap_error(e))?;
-        let mut file = writer.into_inner();
-        file.flush().map_err(|source| RecorderError::Io {
-            path: self.path.clone(),
-            source,
-        })?;
+        let file = writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| RecorderError::Io {
+                path: self.path.clone(),
+                source: e.into_error(),
+            })?;
         self.run = None;
+        self.committed = Some(file.commit()?);
         Ok(())
     }
 }
@@ -645,22 +678,27 @@ impl Drop for McapRecorder {
 
 impl FlightObserver for McapRecorder {
     fn start(&mut self, context: &RunContext<'_>) -> Result<(), ObserverError> {
-        Ok(self.begin(context)?)
+        let result = self.begin(context);
+        Ok(self.watch(result)?)
     }
 
     fn response(&mut self, sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
-        Ok(self.record_response(sample)?)
+        let result = self.record_response(sample);
+        Ok(self.watch(result)?)
     }
 
     fn modes(&mut self, sample: &ModesSample<'_>) -> Result<(), ObserverError> {
-        Ok(self.record_modes(sample)?)
+        let result = self.record_modes(sample);
+        Ok(self.watch(result)?)
     }
 
     fn event(&mut self, event: &RunEvent) -> Result<(), ObserverError> {
-        Ok(self.record_event(event)?)
+        let result = self.record_event(event);
+        Ok(self.watch(result)?)
     }
 
     fn finish(&mut self, summary: &RunSummary) -> Result<(), ObserverError> {
-        Ok(self.end(&summary.recorded_json())?)
+        let result = self.end(&summary.recorded_json());
+        Ok(self.watch(result)?)
     }
 }

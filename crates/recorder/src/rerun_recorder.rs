@@ -8,13 +8,17 @@ use crate::messages::{
     write_mode_label,
 };
 use crate::options::{Decimator, index_to_ns, seconds_to_ns};
+use crate::output_file::{OutputFile, partial_path};
 use crate::rerun_batches::{BarBatch, SeriesBatch, StripBatch, padded, stream_error};
 use crate::rerun_blueprint::blueprint;
+use crate::rrd_file::{RrdFileSink, RrdFileStatus};
 use rerun::blueprint::BlueprintActivation;
+use rerun::sink::LogSink;
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeCell};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 use structure::observer::{
     FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext, RunEvent,
@@ -123,6 +127,12 @@ pub struct RerunRecorder {
     options: RecordingOptions,
     stream: Option<RecordingStream>,
     run: Option<RerunSession>,
+    /// The `.rrd` file being written (`NAME.partial`) and how its writer is doing.
+    file: Option<(PathBuf, Arc<RrdFileStatus>)>,
+    /// A write failed: the file is not complete and is never committed.
+    failed: bool,
+    /// The final name, once the file is complete and renamed there.
+    committed: Option<PathBuf>,
 }
 
 fn builder() -> RecordingStreamBuilder {
@@ -134,61 +144,112 @@ fn builder() -> RecordingStreamBuilder {
 }
 
 impl RerunRecorder {
-    /// Records to an `.rrd` file at `path`.
+    /// Records to `PATH.partial`; a complete `finish` renames it to `path` ([`OutputFile`]).
     pub fn save(path: &Path, options: RecordingOptions) -> Result<Self, RecorderError> {
-        options.validate()?;
-        let destination = format!("file {}", path.display());
-        let stream = builder()
-            .save(path)
-            .map_err(|e| stream_error(&destination, e))?;
-        Ok(Self::with_stream(stream, destination, false, options))
+        Self::with_sinks(Some(path), None, options)
     }
 
     /// Streams to a running viewer over gRPC, e.g. `rerun+http://127.0.0.1:9876/proxy`
     /// (what `rerun` listens on by default).
     pub fn connect(url: &str, options: RecordingOptions) -> Result<Self, RecorderError> {
-        options.validate()?;
-        let destination = format!("viewer {url}");
-        let stream = builder()
-            .connect_grpc_opts(url)
-            .map_err(|e| stream_error(&destination, e))?;
-        Ok(Self::with_stream(stream, destination, true, options))
+        Self::with_sinks(None, Some(url), options)
     }
 
-    /// Records to `path` and streams to the viewer at `url` at the same time.
+    /// Records to `path` (as [`Self::save`]) and streams to the viewer at `url` at the same
+    /// time.
     pub fn save_and_connect(
         path: &Path,
         url: &str,
         options: RecordingOptions,
     ) -> Result<Self, RecorderError> {
-        options.validate()?;
-        let destination = format!("file {} and viewer {url}", path.display());
-        let file = rerun::sink::FileSink::new(path)
-            .map_err(|e| stream_error(&destination, rerun::RecordingStreamError::FileSink(e)))?;
-        let uri: rerun::external::re_uri::ProxyUri = url
-            .parse()
-            .map_err(|e| stream_error(&destination, rerun::RecordingStreamError::UriError(e)))?;
-        let stream = builder()
-            .set_sinks((file, rerun::sink::GrpcSink::new(uri)))
-            .map_err(|e| stream_error(&destination, e))?;
-        Ok(Self::with_stream(stream, destination, true, options))
+        Self::with_sinks(Some(path), Some(url), options)
     }
 
-    fn with_stream(
-        stream: RecordingStream,
-        destination: String,
-        live_viewer: bool,
+    fn with_sinks(
+        path: Option<&Path>,
+        url: Option<&str>,
         options: RecordingOptions,
-    ) -> Self {
+    ) -> Result<Self, RecorderError> {
+        options.validate()?;
+        let destination = match (path, url) {
+            (Some(path), None) => format!("file {}", partial_path(path).display()),
+            (None, Some(url)) => format!("viewer {url}"),
+            (Some(path), Some(url)) => {
+                format!("file {} and viewer {url}", partial_path(path).display())
+            }
+            (None, None) => unreachable!("a recorder has a file or a viewer"),
+        };
+        let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
+        let mut file = None;
+        if let Some(path) = path {
+            let output = OutputFile::create(path)?;
+            let partial = output.partial_path().to_owned();
+            let (sink, status) = RrdFileSink::new(output).map_err(|e| RecorderError::Io {
+                path: partial.clone(),
+                source: io_error(e),
+            })?;
+            sinks.push(Box::new(sink));
+            file = Some((partial, status));
+        }
+        if let Some(url) = url {
+            let uri: rerun::external::re_uri::ProxyUri = url.parse().map_err(|e| {
+                stream_error(&destination, rerun::RecordingStreamError::UriError(e))
+            })?;
+            sinks.push(Box::new(rerun::sink::GrpcSink::new(uri)));
+        }
+        let stream = builder()
+            .set_sinks(sinks)
+            .map_err(|e| stream_error(&destination, e))?;
         stream.set_log_time_enabled(false);
         stream.set_log_tick_enabled(false);
-        Self {
+        Ok(Self {
             destination,
-            live_viewer,
+            live_viewer: url.is_some(),
             options,
             stream: Some(stream),
             run: None,
+            file,
+            failed: false,
+            committed: None,
+        })
+    }
+
+    /// The final name of the `.rrd`, once `finish` has completed it and renamed it there;
+    /// None before, without a file, or when a write failed (what was written stays under
+    /// `NAME.partial`).
+    pub fn committed(&self) -> Option<&Path> {
+        self.committed.as_deref()
+    }
+
+    /// The file's first write error, as soon as its writer thread has met it.
+    fn file_error(&self) -> Result<(), RecorderError> {
+        match &self.file {
+            Some((path, status)) if status.failed() => Err(RecorderError::Io {
+                path: path.clone(),
+                source: match status.take() {
+                    Some(Err(e)) => io_error(e),
+                    _ => std::io::Error::other("the .rrd writer stopped after a write error"),
+                },
+            }),
+            _ => Ok(()),
         }
+    }
+
+    /// Checks the file before a call and notes a failed write after it: from then on the file
+    /// is not committed.
+    fn watch(
+        &mut self,
+        call: impl FnOnce(&mut Self) -> Result<(), RecorderError>,
+    ) -> Result<(), RecorderError> {
+        if self.failed {
+            // Reported already: the file stays partial; nothing more is recorded.
+            return Ok(());
+        }
+        let result = self.file_error().and_then(|()| call(self));
+        if let Err(e) = &result {
+            self.failed |= e.is_output_failure();
+        }
+        result
     }
 
     /// Where the data goes (`file <path>`, `viewer <url>`).
@@ -517,7 +578,9 @@ impl RerunRecorder {
         .map_err(|e| stream_error(&destination, e))
     }
 
-    fn end(&mut self, summary: &serde_json::Value) -> Result<(), RecorderError> {
+    /// Sends the buffers and the summary, flushes, drops the stream (the file gets its
+    /// footer) and, when `commit` and nothing failed, renames the file into place.
+    fn end(&mut self, summary: &serde_json::Value, commit: bool) -> Result<(), RecorderError> {
         let Some(rec) = self.stream.take() else {
             return Ok(()); // finished already
         };
@@ -546,45 +609,76 @@ impl RerunRecorder {
         } else {
             rec.flush_blocking()
         };
+        // Dropping the last handle drops the sinks: the file's thread writes the footer.
+        drop(rec);
+        self.file_error()?;
         flushed.map_err(|source| RecorderError::RerunFlush {
             destination: destination.clone(),
             source,
         })?;
-        // Dropping the last handle closes the sink: the file gets its footer.
-        drop(rec);
+        if let Some((path, status)) = &self.file {
+            let file = match status.take() {
+                Some(Ok(file)) => file,
+                Some(Err(e)) => {
+                    return Err(RecorderError::Io {
+                        path: path.clone(),
+                        source: io_error(e),
+                    });
+                }
+                None => {
+                    return Err(RecorderError::Io {
+                        path: path.clone(),
+                        source: std::io::Error::other("the .rrd writer did not end"),
+                    });
+                }
+            };
+            if commit && !self.failed {
+                self.committed = Some(file.commit()?);
+            }
+        }
         Ok(())
+    }
+}
+
+/// The I/O error inside an encoder's error (or the error as one).
+fn io_error(e: rerun::external::re_log_encoding::EncodeError) -> std::io::Error {
+    match e {
+        rerun::external::re_log_encoding::EncodeError::Write(io) => io,
+        other => std::io::Error::other(other.to_string()),
     }
 }
 
 impl Drop for RerunRecorder {
     /// Without `finish` (an early return, an unwinding panic): send what is buffered and flush,
-    /// so the `.rrd` still ends with its footer. Errors cannot be reported here.
+    /// so the `.rrd` still ends with its footer; it keeps its `.partial` name. Errors cannot be
+    /// reported here.
     fn drop(&mut self) {
         if self.stream.is_some() {
-            let _ = self.end(&serde_json::Value::Null);
+            let _ = self.end(&serde_json::Value::Null, false);
         }
     }
 }
 
 impl FlightObserver for RerunRecorder {
     fn start(&mut self, context: &RunContext<'_>) -> Result<(), ObserverError> {
-        Ok(self.begin(context)?)
+        Ok(self.watch(|r| r.begin(context))?)
     }
 
     fn response(&mut self, sample: &ResponseSample<'_>) -> Result<(), ObserverError> {
-        Ok(self.record_response(sample)?)
+        Ok(self.watch(|r| r.record_response(sample))?)
     }
 
     fn modes(&mut self, sample: &ModesSample<'_>) -> Result<(), ObserverError> {
-        Ok(self.record_modes(sample)?)
+        Ok(self.watch(|r| r.record_modes(sample))?)
     }
 
     fn event(&mut self, event: &RunEvent) -> Result<(), ObserverError> {
-        Ok(self.record_event(event)?)
+        Ok(self.watch(|r| r.record_event(event))?)
     }
 
     fn finish(&mut self, summary: &RunSummary) -> Result<(), ObserverError> {
-        Ok(self.end(&summary.recorded_json())?)
+        let summary = summary.recorded_json();
+        Ok(self.watch(|r| r.end(&summary, true))?)
     }
 }
 

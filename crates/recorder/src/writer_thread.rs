@@ -15,15 +15,15 @@
 //! [`WriterThread::join`], and the writer comes back with it (so `finish` or `Drop` can still
 //! try to finalise the file).
 
+use crate::output_file::OutputFile;
 use mcap::records::MessageHeader;
 use mcap::{McapError, Writer};
-use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 
 /// The MCAP writer of a recording.
-pub(crate) type McapWriter = Writer<BufWriter<File>>;
+pub(crate) type McapWriter = Writer<BufWriter<OutputFile>>;
 
 /// A batch is sent once its messages hold this many bytes.
 pub(crate) const BATCH_BYTES: usize = 256 * 1024;
@@ -68,7 +68,7 @@ type Outcome<W> = (Writer<W>, Result<(), McapError>);
 pub(crate) struct Stopped;
 
 /// Handle of the writer thread, with the batch being filled.
-pub(crate) struct WriterThread<W: Write + Seek + Send + 'static = BufWriter<File>> {
+pub(crate) struct WriterThread<W: Write + Seek + Send + 'static = BufWriter<OutputFile>> {
     ops: Option<SyncSender<Op>>,
     acks: Receiver<()>,
     recycled: Receiver<Batch>,

@@ -331,7 +331,11 @@ fn killed_run_is_readable_up_to_the_last_flush() -> Result<()> {
     common::drive(&mut NoFinish(&mut mcap), &flight).map_err(|e| anyhow::anyhow!("{e}"))?;
     std::mem::forget(mcap);
 
-    let bytes = std::fs::read(&path)?;
+    assert!(
+        !path.exists(),
+        "an unfinished file never has its final name"
+    );
+    let bytes = std::fs::read(recorder::partial_path(&path))?;
     assert!(
         mcap::Summary::read(&bytes).ok().flatten().is_none(),
         "no summary was written"

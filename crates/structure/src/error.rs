@@ -37,7 +37,7 @@ pub enum StructureError {
         expected: String,
     },
     /// A flight state the model cannot represent (e.g. a temperature that makes E ≤ 0).
-    #[error("at t = {t_s} s: {message}")]
+    #[error("at t = {} s: {message}", trajectory::compact(*t_s))]
     State {
         /// Simulation time (s).
         t_s: f64,
@@ -45,7 +45,7 @@ pub enum StructureError {
         message: String,
     },
     /// An observer (a recorder, a progress display) failed; the run stops there.
-    #[error("observer failed at t = {t_s} s: {source}")]
+    #[error("observer failed at t = {} s: {source}", trajectory::compact(*t_s))]
     Observer {
         /// Simulation time (s).
         t_s: f64,
@@ -53,7 +53,7 @@ pub enum StructureError {
         source: ObserverError,
     },
     /// The flight state at a time cannot be computed (the trajectory's error).
-    #[error("at t = {t_s} s: {cause}")]
+    #[error("at t = {} s: {cause}", trajectory::compact(*t_s))]
     Flight {
         /// Simulation time (s).
         t_s: f64,
@@ -61,7 +61,7 @@ pub enum StructureError {
         cause: trajectory::TrajectoryError,
     },
     /// Numerical failure in the frozen-time analysis or the time integration.
-    #[error("numerical failure at t = {t_s} s: {message}")]
+    #[error("numerical failure at t = {} s: {message}", trajectory::compact(*t_s))]
     Numerical {
         /// Simulation time (s).
         t_s: f64,
@@ -80,7 +80,10 @@ impl StructureError {
         Self::Invalid {
             file: file.to_path_buf(),
             key: key.into(),
-            value: value.to_string(),
+            value: {
+                let text = value.to_string();
+                text.parse::<f64>().map_or(text, trajectory::compact)
+            },
             expected: expected.into(),
         }
     }

@@ -31,7 +31,7 @@ impl Check<'_> {
         TrajectoryError::InvalidValue {
             file: self.source.to_path_buf(),
             key: key.into(),
-            value: value.to_string(),
+            value: crate::error::compact_text(value),
             expected: expected.into(),
         }
     }

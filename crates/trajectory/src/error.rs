@@ -2,6 +2,40 @@
 
 use std::path::PathBuf;
 
+/// A number as a message shows it: at most 12 significant digits (`0.206`, not
+/// `0.20600000000000002`), and in e-notation outside [1e-4, 1e6) (`1e300`, not 301 digits).
+pub fn compact(value: f64) -> String {
+    let magnitude = value.abs();
+    if !value.is_finite() || magnitude == 0.0 {
+        return format!("{value}");
+    }
+    if !(1e-4..1e6).contains(&magnitude) {
+        let shortest = format!("{value:e}");
+        let rounded = format!("{value:.11e}");
+        let (mantissa, exponent) = rounded.split_once('e').unwrap_or((&rounded, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        let rounded = format!("{mantissa}e{exponent}");
+        return if rounded.len() < shortest.len() {
+            rounded
+        } else {
+            shortest
+        };
+    }
+    let decimals = usize::try_from(11 - magnitude.log10().floor() as i32).unwrap_or(0);
+    let text = format!("{value:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
+    }
+}
+
+/// `value` as text, compact ([`compact`]) when it is a number.
+pub(crate) fn compact_text(value: impl std::fmt::Display) -> String {
+    let text = value.to_string();
+    text.parse::<f64>().map_or(text, compact)
+}
+
 /// Everything that can go wrong while reading, validating or integrating a flight.
 ///
 /// Each variant names the file, the key path (`flight.schedule[2].until_s`) or the table line,
@@ -65,7 +99,7 @@ pub enum TrajectoryError {
         max_m: f64,
     },
     /// `end = { mach = … }` is never reached by the acceleration schedule.
-    #[error("{}: `flight.end.mach` = {mach}: the flight never reaches it ({reason})", file.display())]
+    #[error("{}: `flight.end.mach` = {}: the flight never reaches it ({reason})", file.display(), compact(*mach))]
     EndMachNotReached {
         /// The scenario file.
         file: PathBuf,
@@ -76,7 +110,10 @@ pub enum TrajectoryError {
     },
     /// A flight state was asked for outside the time span still available.
     #[error(
-        "flight state asked for at t = {t_s} s: expected a time in [{from_s}, {to_s}] s (the flight's end, or history already dropped by forget_before)"
+        "flight state asked for at t = {} s: expected a time in [{}, {}] s (the flight's end, or history already dropped by forget_before)",
+        compact(*t_s),
+        compact(*from_s),
+        compact(*to_s)
     )]
     TimeOutOfRange {
         /// The time asked for.
@@ -87,11 +124,37 @@ pub enum TrajectoryError {
         to_s: f64,
     },
     /// The ODE solver gave up.
-    #[error("trajectory integration failed in the step starting at t = {t_s} s: {message}")]
+    #[error("trajectory integration failed in the step starting at t = {} s: {message}", compact(*t_s))]
     Integration {
         /// Start of the chunk that failed.
         t_s: f64,
         /// The solver's message.
         message: String,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::compact;
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        for (value, text) in [
+            (1e300, "1e300"),
+            (-1e300, "-1e300"),
+            (0.20600000000000002, "0.206"),
+            (100000.0, "100000"),
+            (1e6, "1e6"),
+            (1.5e-7, "1.5e-7"),
+            (0.1 + 0.2, "0.3"),
+            (2.0 / 3.0, "0.666666666667"),
+            (1.0 / 3.0 * 1e-9, "3.33333333333e-10"),
+            (0.0, "0"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+            (5.346, "5.346"),
+        ] {
+            assert_eq!(compact(value), text, "{value:?}");
+        }
+    }
 }

@@ -54,7 +54,7 @@ pub use config::{
     AccelTable, AltitudeTable, BurnConfig, DEFAULT_SPEED_OF_SOUND_M_S, EndConfig, FlightConfig,
     ScheduleSegment, SpeedOfSoundModel, StationConfig, ThermalConfig, ThermalMode,
 };
-pub use error::TrajectoryError;
+pub use error::{TrajectoryError, compact};
 pub use flight::{Flight, FlightEvent, FlightEventKind, MAX_FLIGHT_S};
 pub use integrator::{ATOL, CHUNK_STEPS, FlightIntegrator, RTOL};
 pub use thermal::{

@@ -102,13 +102,15 @@ impl<'a> Simulation<'a> {
             if summary.status == RunStatus::Completed {
                 summary.status = RunStatus::Failed;
             }
-            summary.error.get_or_insert(
-                StructureError::Observer {
-                    t_s: summary.t_end_s,
-                    source: e,
-                }
-                .to_string(),
-            );
+            let observer = StructureError::Observer {
+                t_s: summary.t_end_s,
+                source: e,
+            };
+            // The first failure first; an observer's failure to finish is kept after it.
+            summary.error = Some(match summary.error.take() {
+                Some(first) => format!("{first}; then {observer}"),
+                None => observer.to_string(),
+            });
         }
         summary
     }
