@@ -83,6 +83,8 @@ fn fast_matches_reference_on_the_boost() {
     let scenario = boost();
     let (reference, ref_samples) = run_collect(&scenario, Some(1.0), |c| {
         c.integrator = IntegratorKind::Reference;
+        // These tests judge g; Φ (tests/worst_case.rs) would cost the reference 2n times more.
+        c.worst_case = false;
         c.reference_rtol = 1e-11;
         c.reference_atol = 1e-13;
     });
@@ -153,7 +155,8 @@ fn fast_matches_reference_on_the_whole_boost() {
     }
     let scenario = boost();
     let (reference, ref_samples) = run_collect(&scenario, None, |c| {
-        c.integrator = IntegratorKind::Reference
+        c.integrator = IntegratorKind::Reference;
+        c.worst_case = false;
     });
     let (fast, samples) = run_collect(&scenario, None, |_| {});
     for (name, s) in [("reference", &reference), ("fast", &fast)] {
@@ -196,6 +199,7 @@ fn step_control_acts_at_100_hz_output_and_keeps_the_reference() {
     let (reference, ref_samples) = run_collect(&scenario, Some(REFINING_SPAN_S), |c| {
         at_100_hz(c);
         c.integrator = IntegratorKind::Reference;
+        c.worst_case = false;
     });
     let (fast, samples) = run_collect(&scenario, Some(REFINING_SPAN_S), at_100_hz);
     let (coarse, coarse_samples) = run_collect(&scenario, Some(REFINING_SPAN_S), |c| {

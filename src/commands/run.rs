@@ -271,6 +271,14 @@ fn print_summary(s: &RunSummary, name: &str, path: &Path) -> std::io::Result<()>
         s.onset_log_threshold,
         show(&s.onset)
     )?;
+    if let Some(w) = &s.worst_case {
+        writeln!(
+            stdout,
+            "  worst case G            {:.3} (the most any unit z(0) grows)",
+            w.final_log_growth
+        )?;
+        writeln!(stdout, "  worst-case onset        {}", show(&w.onset))?;
+    }
     writeln!(
         stdout,
         "  frozen-time prediction  {}",

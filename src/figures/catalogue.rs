@@ -1,7 +1,7 @@
 //! The figure catalogue: one function per figure, each turning [`Results`] into a declarative
 //! [`Figure`], and [`figures`] listing them in page order.
 
-use super::compute::{FigurePoint, ModePoint, Results, TemperatureTable};
+use super::compute::{FigurePoint, GrowthSample, ModePoint, Results, TemperatureTable};
 use super::paper::{PAPER_CRITICAL_MACH, SWEEP_END_MACH, SWEEP_STEP_MACH};
 use super::plot::{
     BLUE, ColourScale, ColouredLine, DARK, Dot, Figure, GREEN, GREY, Line, Mark, ORANGE, PURPLE,
@@ -644,24 +644,46 @@ fn campbell(r: &Results) -> Figure {
     }
 }
 
-/// g(t) of the time domain and the frozen-time prediction, as two lines.
-fn growth_lines(points_g: Vec<(f64, f64)>, points_f: Vec<(f64, f64)>) -> Vec<Line> {
-    vec![
-        Line {
-            label: "g(t), time domain (Magnus)".into(),
-            points: points_g,
-            color: BLUE,
-            stroke: Stroke::Solid,
-            width: 3,
-        },
-        Line {
-            label: "frozen-time prediction ∫₀ᵗ max σⱼ dt".into(),
-            points: points_f,
-            color: VERMILION,
-            stroke: Stroke::Dashed,
-            width: 3,
-        },
-    ]
+/// G(t), g(t) of the time domain and the frozen-time prediction, as lines (G when the run has
+/// it).
+fn growth_lines(
+    points_worst: Vec<(f64, f64)>,
+    points_g: Vec<(f64, f64)>,
+    points_f: Vec<(f64, f64)>,
+) -> Vec<Line> {
+    let worst = (!points_worst.is_empty()).then(|| Line {
+        label: "G(t) = ln σ_max Φ(t, 0), worst case over z(0)".into(),
+        points: points_worst,
+        color: GREEN,
+        stroke: Stroke::Solid,
+        width: 2,
+    });
+    worst
+        .into_iter()
+        .chain([
+            Line {
+                label: "g(t), time domain (Magnus)".into(),
+                points: points_g,
+                color: BLUE,
+                stroke: Stroke::Solid,
+                width: 3,
+            },
+            Line {
+                label: "frozen-time prediction ∫₀ᵗ max σⱼ dt".into(),
+                points: points_f,
+                color: VERMILION,
+                stroke: Stroke::Dashed,
+                width: 3,
+            },
+        ])
+        .collect()
+}
+
+/// G(t) of the samples, where the run has it.
+fn worst_case_points<'a>(samples: impl Iterator<Item = &'a GrowthSample>) -> Vec<(f64, f64)> {
+    samples
+        .filter_map(|p| p.worst_case_log_growth.map(|g| (p.t_s, g)))
+        .collect()
 }
 
 /// A vertical mark at an instant of the run, when there is one.
@@ -699,6 +721,7 @@ fn growth_zoom_panel(r: &Results, zoom_end: f64, mach_per_s: f64) -> Panel {
         .filter(|p| p.t_s <= zoom_end)
         .map(|p| (p.t_s, p.integral))
         .collect();
+    let zoom_worst = worst_case_points(r.boost.growth.iter().filter(|p| p.t_s <= zoom_end));
     let zoom_hi = max_of(zoom_g.iter().chain(&zoom_f).map(|p| p.1)).max(threshold);
     let mut zoom = Panel::new(
         "(b) near the onset",
@@ -707,7 +730,7 @@ fn growth_zoom_panel(r: &Results, zoom_end: f64, mach_per_s: f64) -> Panel {
         0.0..zoom_end,
         0.0..zoom_hi * 1.15,
     );
-    zoom.lines = growth_lines(zoom_g, zoom_f);
+    zoom.lines = growth_lines(zoom_worst, zoom_g, zoom_f);
     zoom.hmarks.push(Mark {
         at: threshold,
         label: format!("ln(threshold) = ln 1000 = {threshold:.3}"),
@@ -717,6 +740,10 @@ fn growth_zoom_panel(r: &Results, zoom_end: f64, mach_per_s: f64) -> Panel {
     });
     zoom.vmarks
         .extend(instant_mark(&s.onset, "onset", BLUE, 0.55));
+    if let Some(w) = &s.worst_case {
+        zoom.vmarks
+            .extend(instant_mark(&w.onset, "worst-case onset", GREEN, 0.75));
+    }
     zoom.vmarks.extend(instant_mark(
         &s.frozen_prediction,
         "frozen",
@@ -743,8 +770,9 @@ fn boost_log_growth(r: &Results) -> Figure {
         .iter()
         .map(|p| (p.t_s, p.integral))
         .collect();
+    let worst = worst_case_points(thin(&r.boost.growth, 5).iter());
     let t_end = growth.last().map_or(1.0, |p| p.0);
-    let hi = max_of(growth.iter().chain(&frozen).map(|p| p.1));
+    let hi = max_of(growth.iter().chain(&frozen).chain(&worst).map(|p| p.1));
     let mach_per_s = r
         .boost
         .growth
@@ -764,7 +792,7 @@ fn boost_log_growth(r: &Results) -> Figure {
         .max(s.frozen_prediction.as_ref().map_or(0.0, |i| i.time_s))
         * 2.0;
     zoom_end = zoom_end.min(t_end);
-    full.lines = growth_lines(growth, frozen);
+    full.lines = growth_lines(worst, growth, frozen);
     full.legend = SeriesLabelPosition::UpperLeft;
     full.top_axis = Some(Secondary {
         desc: "Mach".into(),
@@ -781,6 +809,7 @@ fn boost_log_growth(r: &Results) -> Figure {
                 "Scenario scenarios/x51a-boost-ma6.toml, {} elastic modes, z(0) = [1,…,1, 0,…,0]/√n. Onset: first t with g ≥ ln 1000; final g = {:.1}.",
                 s.modes, s.final_log_growth
             ),
+            "G(t): the most any unit initial state has grown by t (largest singular value of the transition matrix), so G ≥ g.".into(),
             "The frozen-time prediction integrates the largest growth rate of the frozen-time eigenvalues along the flight.".into(),
         ],
         size: (1700, 860),

@@ -158,6 +158,7 @@ impl Flight {
             t_end_s: self.t_end_s,
             response_rate_hz: RATE_HZ,
             tracking_rate_hz: RATE_HZ,
+            worst_case: true,
         };
         observer.start(&context).expect("start");
         let mut scratch = Scratch::new();
@@ -196,6 +197,7 @@ impl Flight {
                     q_dot: &scratch.q_dot,
                     log_growth: 0.75 * t_s / 1.1,
                     growth_rate_1_s: 0.75 / 1.1,
+                    worst_case_log_growth: Some(0.8 * t_s),
                     temperature_k: &scratch.temperature_k,
                 })
                 .expect("response");

@@ -292,6 +292,8 @@ pub(crate) fn response(out: &mut Vec<u8>, m: &ResponseMsg<'_>) {
     value(out, &m.log_growth);
     raw(out, ",\"growth_rate_1_s\":");
     value(out, &m.growth_rate_1_s);
+    raw(out, ",\"worst_case_log_growth\":");
+    value(out, &m.worst_case_log_growth);
     raw(out, ",\"q\":");
     f64s(out, m.q);
     raw(out, ",\"q_dot\":");
@@ -513,6 +515,7 @@ mod tests {
                 index: n as u64,
                 log_growth: F64S[n + 10],
                 growth_rate_1_s: F64S[n + 9],
+                worst_case_log_growth: (n % 2 == 0).then_some(F64S[n + 8]),
                 q: values,
                 q_dot: &F64S[n..],
             };

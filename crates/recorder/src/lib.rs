@@ -38,7 +38,7 @@
 //! |---|---|---|
 //! | `/flight/state` | `hyperbeam.FlightState` | t, v, v̇, Mach, altitude, distance, a, fuel per region (object by name), T min/mean/max, thermal weights |
 //! | `/flight/temperature` | `hyperbeam.TemperatureField` | stations x (m) and T(x) (K) |
-//! | `/response` | `hyperbeam.Response` | g(t), dg/dt, q, q̇ of the normalised state |
+//! | `/response` | `hyperbeam.Response` | g(t), dg/dt, G(t) (worst case; null when off), q, q̇ of the normalised state |
 //! | `/modes` | `hyperbeam.Modes` | per tracked mode: diagonal, undamped and full frequency, σ, ζ, MAC; K(j,j), M(j,j) |
 //! | `/beam` | `foxglove.SceneUpdate` | entities `axis`, `deflection` (normalised y(x), label with g), `mode_1` … |
 //! | `/events` | `foxglove.Log` | onset, frozen-time prediction, divergence, K(1,1) ≤ 0, burnout, Mach milestones |
@@ -50,7 +50,7 @@
 //!
 //! - `/flight/{speed_m_s, accel_m_s2, mach, altitude_m, distance_m}`, `/flight/fuel_kg_m/<region>`,
 //!   `/flight/temperature_k/{min, mean, max}` (Scalars), `/flight/temperature_profile_k` (BarChart over x);
-//! - `/response/{log_growth, growth_rate_1_s}`, `/response/q`, `/response/q_dot` (one series per coordinate);
+//! - `/response/{log_growth, growth_rate_1_s, worst_case_log_growth}`, `/response/q`, `/response/q_dot` (one series per coordinate);
 //! - `/modes/<m>/{frequency_hz, undamped_hz, diagonal_hz, growth_rate_1_s, damping_ratio, match_quality}`;
 //! - `/basis/<j>/{k_jj, m_jj}` (diagonal of K and M per basis function);
 //! - `/beam/axis` (static), `/beam/deflection`, `/beam/mode_<k>` (LineStrips3D, x along the beam, z up);
@@ -91,8 +91,8 @@ pub use output_file::{OutputError, OutputFault, OutputFile, partial_path};
 pub use rerun_recorder::{
     APPLICATION_ID, ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE,
     ENTITY_LOG_GROWTH, ENTITY_Q, ENTITY_Q_DOT, ENTITY_SCENARIO, ENTITY_SUMMARY,
-    ENTITY_TEMPERATURE_PROFILE, FLIGHT_SCALARS, MODE_SCALARS, RerunRecorder, TIMELINE, fuel_entity,
-    mode_entity, shape_entity,
+    ENTITY_TEMPERATURE_PROFILE, ENTITY_WORST_CASE_LOG_GROWTH, FLIGHT_SCALARS, MODE_SCALARS,
+    RerunRecorder, TIMELINE, fuel_entity, mode_entity, shape_entity,
 };
 pub use scenario::RecordingOptions;
 

@@ -411,6 +411,7 @@ impl McapRecorder {
                 index: sample.index,
                 log_growth: sample.log_growth,
                 growth_rate_1_s: sample.growth_rate_1_s,
+                worst_case_log_growth: sample.worst_case_log_growth,
                 q: sample.q,
                 q_dot: sample.q_dot,
             };

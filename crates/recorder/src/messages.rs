@@ -84,6 +84,7 @@ pub(crate) struct ResponseMsg<'a> {
     pub(crate) index: u64,
     pub(crate) log_growth: f64,
     pub(crate) growth_rate_1_s: f64,
+    pub(crate) worst_case_log_growth: Option<f64>,
     pub(crate) q: &'a [f64],
     pub(crate) q_dot: &'a [f64],
 }

@@ -2,16 +2,21 @@
 
 use crate::rerun_recorder::{
     ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE, ENTITY_LOG_GROWTH,
-    ENTITY_SCENARIO, ENTITY_SUMMARY, ENTITY_TEMPERATURE_PROFILE, fuel_entity, mode_entity,
-    shape_entity,
+    ENTITY_SCENARIO, ENTITY_SUMMARY, ENTITY_TEMPERATURE_PROFILE, ENTITY_WORST_CASE_LOG_GROWTH,
+    fuel_entity, mode_entity, shape_entity,
 };
 use rerun::blueprint::{
     BarChartView, Blueprint, ContainerLike, Horizontal, Spatial3DView, Tabs, TextDocumentView,
     TextLogView, TimeSeriesView, Vertical,
 };
 
-/// The layout the recording opens with.
-pub(crate) fn blueprint(modes: usize, shapes: usize, fuel_regions: &[String]) -> Blueprint {
+/// The layout the recording opens with (G(t) beside g(t) when the run has the worst case).
+pub(crate) fn blueprint(
+    modes: usize,
+    shapes: usize,
+    fuel_regions: &[String],
+    worst_case: bool,
+) -> Blueprint {
     let per_mode = |name: &str| -> Vec<String> {
         (1..=modes)
             .map(|m| format!("+ {}", mode_entity(m, name)))
@@ -35,9 +40,16 @@ pub(crate) fn blueprint(modes: usize, shapes: usize, fuel_regions: &[String]) ->
         TimeSeriesView::new("Growth rates σ (1/s)")
             .with_contents(growth)
             .into(),
-        TimeSeriesView::new("Log-amplification g(t)")
-            .with_contents([format!("+ {ENTITY_LOG_GROWTH}")])
-            .into(),
+        if worst_case {
+            TimeSeriesView::new("Log-amplification g(t) and worst case G(t)").with_contents([
+                format!("+ {ENTITY_LOG_GROWTH}"),
+                format!("+ {ENTITY_WORST_CASE_LOG_GROWTH}"),
+            ])
+        } else {
+            TimeSeriesView::new("Log-amplification g(t)")
+                .with_contents([format!("+ {ENTITY_LOG_GROWTH}")])
+        }
+        .into(),
     ];
     let flight_tabs = Tabs::new([
         TimeSeriesView::new("Mach")

@@ -44,6 +44,8 @@ pub const ENTITY_AXIS: &str = "/beam/axis";
 pub const ENTITY_TEMPERATURE_PROFILE: &str = "/flight/temperature_profile_k";
 /// Entity of g(t).
 pub const ENTITY_LOG_GROWTH: &str = "/response/log_growth";
+/// Entity of the worst-case growth G(t) (when the run computes it).
+pub const ENTITY_WORST_CASE_LOG_GROWTH: &str = "/response/worst_case_log_growth";
 /// Entity of dg/dt.
 pub const ENTITY_GROWTH_RATE: &str = "/response/growth_rate_1_s";
 /// Entity of q (one series per coordinate).
@@ -297,15 +299,20 @@ impl RerunRecorder {
 
         rec.send_recording_name(context.scenario_name)
             .map_err(err)?;
-        blueprint(n, options.shapes.min(n), context.fuel_regions)
-            .send(
-                rec,
-                BlueprintActivation {
-                    make_active: true,
-                    make_default: true,
-                },
-            )
-            .map_err(err)?;
+        blueprint(
+            n,
+            options.shapes.min(n),
+            context.fuel_regions,
+            context.worst_case,
+        )
+        .send(
+            rec,
+            BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        )
+        .map_err(err)?;
 
         rec.log_static(
             ENTITY_SCENARIO,
@@ -373,12 +380,15 @@ impl RerunRecorder {
             .map(|path| ((*path).to_owned(), 1))
             .collect();
         flight_columns.extend(context.fuel_regions.iter().map(|r| (fuel_entity(r), 1)));
-        let response_columns = vec![
+        let mut response_columns = vec![
             (ENTITY_LOG_GROWTH.to_owned(), 1),
             (ENTITY_GROWTH_RATE.to_owned(), 1),
             (ENTITY_Q.to_owned(), n),
             (ENTITY_Q_DOT.to_owned(), n),
         ];
+        if context.worst_case {
+            response_columns.push((ENTITY_WORST_CASE_LOG_GROWTH.to_owned(), 1));
+        }
         let mut basis_columns = Vec::with_capacity(2 * n);
         for j in 1..=n {
             basis_columns.push((format!("/basis/{j}/k_jj"), 1));
@@ -448,7 +458,8 @@ impl RerunRecorder {
                 [sample.log_growth, sample.growth_rate_1_s]
                     .into_iter()
                     .chain(padded(sample.q, n))
-                    .chain(padded(sample.q_dot, n)),
+                    .chain(padded(sample.q_dot, n))
+                    .chain(sample.worst_case_log_growth),
             );
             if run.flight.rows() >= batch_rows {
                 run.flight.send(rec, &destination)?;

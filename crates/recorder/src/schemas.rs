@@ -177,6 +177,15 @@ pub(crate) fn response() -> Value {
                 number("Finite-time growth rate dg/dt (1/s)"),
             ),
             (
+                "worst_case_log_growth",
+                json!({
+                    "type": ["number", "null"],
+                    "description": "Worst-case growth G(t) = ln sigma_max(Phi(t, 0)) >= g(t), \
+                                    over all unit initial states (null when analysis.worst_case \
+                                    is off)"
+                }),
+            ),
+            (
                 "q",
                 numbers("Generalised coordinates of the normalised state"),
             ),

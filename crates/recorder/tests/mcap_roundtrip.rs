@@ -376,6 +376,7 @@ fn samples_outside_start_finish_are_errors_and_finish_alone_is_a_valid_file() ->
         q_dot: &q,
         log_growth: 0.0,
         growth_rate_1_s: 0.0,
+        worst_case_log_growth: None,
         temperature_k: &[],
     };
     let err = mcap

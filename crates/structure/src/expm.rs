@@ -97,6 +97,32 @@ impl Expm {
     /// singular Padé denominator (which for ‖A/2ˢ‖₁ ≤ θ₁₃ needs non-finite input).
     pub fn exp_into(&mut self, a: &DMatrix<f64>, out: &mut DMatrix<f64>) -> Option<()> {
         let squarings = self.pade(a)?;
+        self.exp_after_pade(squarings, out);
+        Some(())
+    }
+
+    /// exp(`a`)·`z` into `out`, exactly as [`Self::apply`] computes it, and exp(`a`) itself
+    /// into `propagator` (as [`Self::exp_into`]), from one Padé approximant.
+    pub fn apply_and_exp(
+        &mut self,
+        a: &DMatrix<f64>,
+        z: &DVector<f64>,
+        out: &mut DVector<f64>,
+        propagator: &mut DMatrix<f64>,
+    ) -> Option<()> {
+        let squarings = self.pade(a)?;
+        self.exp_after_pade(squarings, propagator);
+        if squarings > 4 {
+            out.gemv(1.0, propagator, z, 0.0);
+        } else {
+            self.apply_after_pade(squarings, z, out);
+        }
+        Some(())
+    }
+
+    /// r(A/2ˢ)^(2ˢ) into `out` from the Padé terms of [`Self::pade`] (which it leaves as they
+    /// are).
+    fn exp_after_pade(&mut self, squarings: i32, out: &mut DMatrix<f64>) {
         // (V − U) X = V + U
         out.copy_from(&self.v);
         add_scaled(out, 1.0, &self.u);
@@ -113,7 +139,6 @@ impl Expm {
             gemm_small(&mut self.a2, 1.0, out, out, 0.0);
             std::mem::swap(out, &mut self.a2);
         }
-        Some(())
     }
 
     /// exp(`a`)·`z` into `out` = r(A/2ˢ)^(2ˢ) z, applied to the vector: 2ˢ matrix-vector
@@ -133,6 +158,12 @@ impl Expm {
             self.propagator = propagator;
             return result;
         }
+        self.apply_after_pade(squarings, z, out);
+        Some(())
+    }
+
+    /// r(A/2ˢ)^(2ˢ)·z into `out` by 2ˢ products and solves (overwrites `u` with V + U).
+    fn apply_after_pade(&mut self, squarings: i32, z: &DVector<f64>, out: &mut DVector<f64>) {
         // u ← V + U (the numerator); work holds the LU factors of V − U.
         add_scaled(&mut self.u, 1.0, &self.v);
         out.copy_from(z);
@@ -141,7 +172,6 @@ impl Expm {
             lu_solve(&self.work, &self.pivots, self.vector.as_mut_slice());
             out.copy_from(&self.vector);
         }
-        Some(())
     }
 
     /// Scales `a` by 2⁻ˢ, forms Uₘ and Vₘ (in `u`, `v`) and the LU factors of V − U (in
@@ -363,6 +393,27 @@ mod tests {
                 "norm {target}: {:e}",
                 (&out - &reference).amax() / scale
             );
+        }
+    }
+
+    /// `apply_and_exp` gives `apply`'s vector bit for bit (the response does not change when
+    /// the propagator is wanted too) and `exp_into`'s matrix bit for bit, on every branch.
+    #[test]
+    fn apply_and_exp_is_apply_and_exp_into() {
+        let mut uniform = crate::test_support::uniform(0x0fed_cba9_8765_4321u64);
+        let (mut one, mut both) = (Expm::new(12), Expm::new(12));
+        let (mut matrix, mut propagator) = (DMatrix::zeros(12, 12), DMatrix::zeros(12, 12));
+        let (mut applied, mut applied_too) = (DVector::zeros(12), DVector::zeros(12));
+        for target in [1e-3, 0.2, 2.0, 5.0, 12.0, 40.0, 200.0] {
+            let mut a = DMatrix::from_fn(12, 12, |_, _| uniform());
+            a *= target / one_norm(&a);
+            let z = DVector::from_fn(12, |_, _| uniform());
+            one.exp_into(&a, &mut matrix).expect("finite");
+            one.apply(&a, &z, &mut applied).expect("finite");
+            both.apply_and_exp(&a, &z, &mut applied_too, &mut propagator)
+                .expect("finite");
+            assert_eq!(applied, applied_too, "norm {target}");
+            assert_eq!(matrix, propagator, "norm {target}");
         }
     }
 

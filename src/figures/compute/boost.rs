@@ -18,6 +18,8 @@ pub struct GrowthSample {
     pub mach: f64,
     /// Log-amplification g = ln(‖z(t)‖/‖z(0)‖).
     pub log_growth: f64,
+    /// Worst case over unit initial states, G = ln σ_max(Φ(t, 0)) (when the run has it).
+    pub worst_case_log_growth: Option<f64>,
 }
 
 /// The frozen-time prediction of g at one tracking instant.
@@ -60,6 +62,7 @@ impl FlightObserver for BoostRecorder {
             t_s: s.t_s,
             mach: s.flight.mach,
             log_growth: s.log_growth,
+            worst_case_log_growth: s.worst_case_log_growth,
         });
         if s.index.is_multiple_of(200) {
             self.bar.set_message(format!(

@@ -81,6 +81,7 @@ impl Synthetic {
             t_end_s: self.t_end_s,
             response_rate_hz: RESPONSE_RATE_HZ,
             tracking_rate_hz: TRACKING_RATE_HZ,
+            worst_case: true,
         }
     }
 }
@@ -105,6 +106,11 @@ pub fn flight_state(t_s: f64, regions: usize) -> FlightState {
 /// g(t).
 pub fn log_growth(t_s: f64) -> f64 {
     GROWTH_1_S * t_s
+}
+
+/// G(t) of the synthetic flight: above g, as the worst case is.
+pub fn worst_case_log_growth(t_s: f64) -> f64 {
+    1.5 * GROWTH_1_S * t_s + 0.25
 }
 
 /// f of mode m (1-based) at t (Hz).
@@ -213,6 +219,7 @@ pub fn drive(observer: &mut dyn FlightObserver, flight: &Synthetic) -> Result<()
             q_dot: &q_dot,
             log_growth: log_growth(t_s),
             growth_rate_1_s: GROWTH_1_S,
+            worst_case_log_growth: Some(worst_case_log_growth(t_s)),
             temperature_k: &temperature,
         })?;
         if index % per_tracking == 0 {

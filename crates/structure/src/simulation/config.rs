@@ -63,6 +63,9 @@ pub struct AnalysisConfig {
     pub reference_atol: f64,
     /// Window of the finite-time growth rate, in periods of mode 1 at t = 0.
     pub growth_window_periods: f64,
+    /// Propagate the transition matrix Φ(t, 0) and report the worst-case growth G(t)
+    /// (docs/model.md §5; about doubles the cost of a step).
+    pub worst_case: bool,
     /// `[analysis.recording]` belongs to the recorders: the scenario crate reads it
     /// (`scenario::RecordingOptions`); the time loop only accepts the key.
     #[serde(rename = "recording", skip_serializing)]
@@ -97,6 +100,7 @@ impl Default for AnalysisConfig {
             reference_rtol: 1e-10,
             reference_atol: 1e-12,
             growth_window_periods: 3.0,
+            worst_case: true,
             recorder_table: NotRead,
         }
     }

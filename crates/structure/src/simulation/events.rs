@@ -192,6 +192,29 @@ impl EventDetector {
     }
 }
 
+impl EventDetector {
+    /// The worst-case onset event at `t_s` (G ≥ ln threshold), recorded in the summary.
+    pub(super) fn worst_case_onset(
+        &self,
+        t_s: f64,
+        f: &FlightState,
+        summary: &mut RunSummary,
+    ) -> RunEvent {
+        let at = FlightInstant::of(t_s, f);
+        if let Some(found) = summary.worst_case.as_mut() {
+            found.onset = Some(at);
+        }
+        event(
+            EventKind::WorstCaseOnset,
+            at,
+            format!(
+                "worst-case onset: some initial state has grown by {} (G = {:.3})",
+                self.onset_threshold, self.log_threshold
+            ),
+        )
+    }
+}
+
 fn event(kind: EventKind, at: FlightInstant, message: String) -> RunEvent {
     RunEvent {
         t_s: at.time_s,

@@ -9,6 +9,7 @@
 
 use super::dynamics::{Dynamics, state_component_label};
 use super::response::{Response, StepCounts};
+use super::worst_case::Propagator;
 use crate::error::StructureError;
 use crate::expm::{Expm, gemm_small};
 use nalgebra::{DMatrix, DVector};
@@ -26,6 +27,10 @@ pub(super) struct Magnus {
     error: DVector<f64>,
     z: DVector<f64>,
     z_next: DVector<f64>,
+    /// exp(Ω) of the step, and Φ over the interval being tried (when Φ is propagated).
+    step_propagator: DMatrix<f64>,
+    phi: DMatrix<f64>,
+    phi_next: DMatrix<f64>,
 }
 
 impl Magnus {
@@ -43,6 +48,9 @@ impl Magnus {
             error: DVector::zeros(size),
             z: DVector::zeros(size),
             z_next: DVector::zeros(size),
+            step_propagator: matrix(),
+            phi: matrix(),
+            phi_next: matrix(),
         }
     }
 }
@@ -54,13 +62,16 @@ struct StepError {
 }
 
 /// Fourth-order Magnus step over [t, t + h] from `work.z`; when the error estimate is within
-/// `tolerance` the new state is left in `work.z_next` and `accepted` is true. The exponential
-/// is skipped otherwise (the interval is redone with smaller steps anyway).
+/// `tolerance` the new state is left in `work.z_next` (and with `propagate`, exp(Ω) in
+/// `work.step_propagator`) and `accepted` is true. The exponential is skipped otherwise (the
+/// interval is redone with smaller steps anyway). The step size is set by z alone, so g is the
+/// same with and without Φ.
 fn magnus_step(
     dynamics: &mut Dynamics<'_>,
     work: &mut Magnus,
     t: f64,
     h: f64,
+    propagate: bool,
 ) -> Result<(StepError, bool), StructureError> {
     let c = 3f64.sqrt() / 6.0;
     dynamics.state_matrix(t + (0.5 - c) * h, &mut work.a1)?;
@@ -89,12 +100,20 @@ fn magnus_step(
     work.omega.copy_from(&work.commutator);
     work.omega
         .zip_zip_apply(&work.a1, &work.a2, |o, a1, a2| *o += 0.5 * h * (a1 + a2));
-    work.expm
-        .apply(&work.omega, &work.z, &mut work.z_next)
-        .ok_or_else(|| StructureError::Numerical {
-            t_s: t,
-            message: "fast integrator: the Padé denominator of exp(Ω) is singular".into(),
-        })?;
+    let exponentiated = if propagate {
+        work.expm.apply_and_exp(
+            &work.omega,
+            &work.z,
+            &mut work.z_next,
+            &mut work.step_propagator,
+        )
+    } else {
+        work.expm.apply(&work.omega, &work.z, &mut work.z_next)
+    };
+    exponentiated.ok_or_else(|| StructureError::Numerical {
+        t_s: t,
+        message: "fast integrator: the Padé denominator of exp(Ω) is singular".into(),
+    })?;
     Ok((step, true))
 }
 
@@ -102,27 +121,33 @@ fn magnus_step(
 const MAX_SUBSTEPS: u64 = 1 << 20;
 
 impl Magnus {
-    /// Integrate `response` over [a, b] in `substeps` equal Magnus steps, refined while the error
-    /// estimate exceeds the tolerance.
+    /// Integrate `response` (and Φ, when given) over [a, b] in `substeps` equal Magnus steps,
+    /// refined while the error estimate exceeds the tolerance.
     pub(super) fn advance(
         &mut self,
         dynamics: &mut Dynamics<'_>,
         a: f64,
         b: f64,
         response: &mut Response,
+        mut propagator: Option<&mut Propagator>,
         counts: &mut StepCounts,
     ) -> Result<(), StructureError> {
         let work = self;
+        let propagate = propagator.is_some();
         loop {
             let (k, tolerance) = (work.substeps, work.tolerance);
             let h = (b - a) / k as f64;
             work.z.copy_from(&response.z);
+            let mut phi_log_scale = 0.0;
+            if let Some(p) = propagator.as_deref() {
+                work.phi.copy_from(&p.phi);
+            }
             let mut log_growth = 0.0;
             let mut worst: f64 = 0.0;
             let mut rejected = None;
             for i in 0..k {
                 let t = a + i as f64 * h;
-                let (step, accepted) = magnus_step(dynamics, work, t, h)?;
+                let (step, accepted) = magnus_step(dynamics, work, t, h, propagate)?;
                 worst = worst.max(step.error);
                 if !accepted {
                     rejected = Some((t, step.error, step.worst_component));
@@ -142,6 +167,27 @@ impl Magnus {
                 work.z.copy_from(&work.z_next);
                 work.z.unscale_mut(norm);
                 log_growth += norm.ln();
+                if propagate {
+                    gemm_small(
+                        &mut work.phi_next,
+                        1.0,
+                        &work.step_propagator,
+                        &work.phi,
+                        0.0,
+                    );
+                    let phi_norm = work.phi_next.norm();
+                    if !(phi_norm.is_finite() && phi_norm > 0.0) {
+                        return Err(StructureError::Numerical {
+                            t_s: t,
+                            message: format!(
+                                "fast integrator: transition matrix norm became {phi_norm}"
+                            ),
+                        });
+                    }
+                    work.phi_next.unscale_mut(phi_norm);
+                    std::mem::swap(&mut work.phi, &mut work.phi_next);
+                    phi_log_scale += phi_norm.ln();
+                }
             }
             if let Some((t, error, component)) = rejected {
                 if k < MAX_SUBSTEPS {
@@ -162,6 +208,10 @@ impl Magnus {
             counts.taken += k;
             response.z.copy_from(&work.z);
             response.log_growth += log_growth;
+            if let Some(p) = propagator.as_deref_mut() {
+                p.phi.copy_from(&work.phi);
+                p.log_scale += phi_log_scale;
+            }
             if worst < tolerance / 64.0 && k > 1 {
                 work.substeps = k / 2;
             }

@@ -30,9 +30,10 @@ mod run_loop;
 mod start;
 pub(crate) mod summary;
 mod tracking_thread;
+mod worst_case;
 
 pub use config::{AnalysisConfig, InitialState, IntegratorKind, MAX_MODES};
-pub use summary::{FlightInstant, RunStatus, RunSummary};
+pub use summary::{FlightInstant, RunStatus, RunSummary, WorstCaseSummary};
 
 use crate::assembly::StructuralModel;
 use crate::error::StructureError;
@@ -45,6 +46,7 @@ use run_loop::{Integrator, OutputClock, RunLoop, Sampled, observer_error};
 use std::sync::atomic::{AtomicBool, Ordering};
 use tracking_thread::{TrackingClock, TrackingStream};
 use trajectory::Flight;
+use worst_case::WorstCase;
 
 /// Number of x points at which the temperature field is given to observers.
 pub const TEMPERATURE_POINTS: usize = 101;
@@ -138,21 +140,29 @@ impl<'a> Simulation<'a> {
             scope.spawn(move || {
                 tracking_thread::produce(model, flight, tracking_clock, fault, sender)
             });
-            for k in 0..=run.outputs.count {
-                let t_k = run.outputs.time(k);
-                run.track(t_k, &mut tracking, observer, summary)?;
-                if run.sample(k, t_k, observer, summary)? == Sampled::Last
-                    || cancel.load(Ordering::Relaxed)
-                {
-                    if k < run.outputs.count {
-                        summary.status = RunStatus::Interrupted;
+            let mut run_to_end = || {
+                for k in 0..=run.outputs.count {
+                    let t_k = run.outputs.time(k);
+                    run.track(t_k, &mut tracking, observer, summary)?;
+                    if run.sample(k, t_k, observer, summary)? == Sampled::Last
+                        || cancel.load(Ordering::Relaxed)
+                    {
+                        if k < run.outputs.count {
+                            summary.status = RunStatus::Interrupted;
+                        }
+                        break;
                     }
-                    break;
+                    run.integrate(k, observer, summary, steps)?;
                 }
-                run.integrate(k, observer, summary, steps)?;
+                summary.frozen_log_growth = run.events.frozen_integral;
+                Ok(())
+            };
+            let result = run_to_end();
+            // Up to the time reached, also after a failure.
+            if let (Some(worst), Some(found)) = (&run.worst_case, summary.worst_case.as_mut()) {
+                worst.finish(summary.t_end_s, found);
             }
-            summary.frozen_log_growth = run.events.frozen_integral;
-            Ok(())
+            result
         })
     }
 
@@ -183,9 +193,11 @@ impl<'a> Simulation<'a> {
                 t_end_s: flight.t_end_s(),
                 response_rate_hz: config.response_rate_hz,
                 tracking_rate_hz: config.tracking_rate_hz,
+                worst_case: config.worst_case,
             })
             .map_err(observer_error(0.0))?;
         let dynamics = Dynamics::new(model, trajectory, scaling.omega0, self.fault);
+        let dynamics_size = dynamics.state_size();
         Ok(RunLoop {
             config,
             integrator: Integrator::new(config, dynamics.state_size()),
@@ -198,6 +210,9 @@ impl<'a> Simulation<'a> {
             ),
             growth_window,
             response,
+            worst_case: config
+                .worst_case
+                .then(|| WorstCase::new(dynamics_size, config.onset_threshold.ln())),
             temperature_grid: flight.temperature_grid(temperature_x.iter().map(|x| x / l)),
             outputs: OutputClock::new(flight, config.response_rate_hz),
         })

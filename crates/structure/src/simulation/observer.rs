@@ -33,6 +33,8 @@ pub struct RunContext<'a> {
     pub response_rate_hz: f64,
     /// Tracking rate of the frozen-time modes (Hz).
     pub tracking_rate_hz: f64,
+    /// Whether the response samples carry the worst-case growth G (`analysis.worst_case`).
+    pub worst_case: bool,
 }
 
 /// The structural response at one output sample.
@@ -51,6 +53,8 @@ pub struct ResponseSample<'a> {
     pub log_growth: f64,
     /// Finite-time growth rate dg/dt over a window of a few mode-1 periods (1/s).
     pub growth_rate_1_s: f64,
+    /// Worst-case growth G(t) = ln σ_max(Φ(t, 0)) ≥ g(t), when `analysis.worst_case` is on.
+    pub worst_case_log_growth: Option<f64>,
     /// Temperature T(x) (K) at [`RunContext::temperature_x_m`].
     pub temperature_k: &'a [f64],
 }
@@ -80,6 +84,8 @@ pub struct ModesSample<'a> {
 pub enum EventKind {
     /// g(t) reached ln(threshold).
     Onset,
+    /// G(t), the worst case over initial states, reached ln(threshold).
+    WorstCaseOnset,
     /// ∫ max σ dt reached ln(threshold).
     FrozenPrediction,
     /// M⁻¹K has a real eigenvalue ≤ 0.

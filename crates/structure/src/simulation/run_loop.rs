@@ -10,6 +10,7 @@ use super::observer::{FlightObserver, ModesSample, ResponseSample};
 use super::response::{GrowthWindow, Response, StepCounts};
 use super::summary::RunSummary;
 use super::tracking_thread::TrackingStream;
+use super::worst_case::{Propagator, WorstCase};
 use super::{AnalysisConfig, IntegratorKind};
 use crate::error::{ObserverError, StructureError};
 use trajectory::{Flight, TemperatureGrid};
@@ -36,6 +37,8 @@ pub(super) struct RunLoop<'a> {
     pub(super) events: EventDetector,
     pub(super) growth_window: GrowthWindow,
     pub(super) response: Response,
+    /// Φ(t, 0) and G(t), when `analysis.worst_case` is on.
+    pub(super) worst_case: Option<WorstCase>,
     pub(super) temperature_grid: TemperatureGrid,
     pub(super) outputs: OutputClock,
 }
@@ -86,6 +89,21 @@ impl RunLoop<'_> {
         {
             observer.event(&event).map_err(observer_error(event.t_s))?;
         }
+        let worst_case_log_growth = match self.worst_case.as_mut() {
+            Some(worst) => {
+                let (g_max, onset) = worst.sample(t_k);
+                if let Some(t_hit) = onset {
+                    let at = self.dynamics.flight_state(t_hit)?;
+                    let event = self.events.worst_case_onset(t_hit, &at, summary);
+                    observer.event(&event).map_err(observer_error(t_hit))?;
+                }
+                if let Some(found) = summary.worst_case.as_mut() {
+                    found.final_log_growth = g_max;
+                }
+                Some(g_max)
+            }
+            None => None,
+        };
         let response = &self.response;
         let growth_rate = self.growth_window.push(t_k, response.log_growth);
         summary.max_finite_time_growth_rate_1_s = self.growth_window.max_rate_1_s;
@@ -100,6 +118,7 @@ impl RunLoop<'_> {
                 q_dot: &q_dot,
                 log_growth: response.log_growth,
                 growth_rate_1_s: growth_rate,
+                worst_case_log_growth,
                 temperature_k: &temperature,
             })
             .map_err(observer_error(t_k))?;
@@ -123,8 +142,16 @@ impl RunLoop<'_> {
     ) -> Result<(), StructureError> {
         for (a, b) in self.outputs.pieces(k) {
             let g_before = self.response.log_growth;
+            let propagator = self.worst_case.as_mut().map(|w| &mut w.propagator);
             self.integrator
-                .advance(&mut self.dynamics, a, b, &mut self.response, steps)
+                .advance(
+                    &mut self.dynamics,
+                    a,
+                    b,
+                    &mut self.response,
+                    propagator,
+                    steps,
+                )
                 .map_err(|e| self.dynamics.with_flight_state(e))?;
             let g_after = self.response.log_growth;
             if let Some(t_hit) = self.events.onset_in(a, b, g_before, g_after, summary) {
@@ -157,18 +184,19 @@ impl Integrator {
         }
     }
 
-    /// Integrate `response` over [a, b], counting the steps.
+    /// Integrate `response` (and Φ, when given) over [a, b], counting the steps.
     pub(super) fn advance(
         &mut self,
         dynamics: &mut Dynamics<'_>,
         a: f64,
         b: f64,
         response: &mut Response,
+        propagator: Option<&mut Propagator>,
         steps: &mut StepCounts,
     ) -> Result<(), StructureError> {
         match self {
-            Self::Fast(magnus) => magnus.advance(dynamics, a, b, response, steps),
-            Self::Reference(dop853) => dop853.advance(dynamics, a, b, response, steps),
+            Self::Fast(magnus) => magnus.advance(dynamics, a, b, response, propagator, steps),
+            Self::Reference(dop853) => dop853.advance(dynamics, a, b, response, propagator, steps),
         }
     }
 }

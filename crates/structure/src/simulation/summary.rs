@@ -66,8 +66,27 @@ pub struct RunSummary {
     pub rejected_steps: u64,
     /// Frozen-time analyses.
     pub tracking_instants: u64,
+    /// Worst-case growth over all initial states (null when `analysis.worst_case` is off).
+    pub worst_case: Option<WorstCaseSummary>,
     /// Wall-clock time of the run (s): the one field that differs between identical runs.
     pub wall_s: f64,
+}
+
+/// The worst case over unit initial states: G(t) = ln σ_max(Φ(t, 0)) (docs/model.md §5).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WorstCaseSummary {
+    /// G at the time reached.
+    pub final_log_growth: f64,
+    /// First t with G(t) ≥ ln(threshold).
+    pub onset: Option<FlightInstant>,
+    /// The unit z(0) = [Ω₀∘q, q̇] that grows most by `initial_state_time_s` (the leading right
+    /// singular vector of Φ there; largest component positive).
+    pub initial_state: Vec<f64>,
+    /// The output sample it is optimal for: the first at or after the onset, or the end when
+    /// there is no onset.
+    pub initial_state_time_s: f64,
+    /// ln σᵢ(Φ)/t at the end, largest first, as many as the normalised Φ resolves (1/s).
+    pub growth_exponents_1_s: Vec<f64>,
 }
 
 impl FlightInstant {
@@ -104,6 +123,13 @@ impl RunSummary {
             steps: 0,
             rejected_steps: 0,
             tracking_instants: 0,
+            worst_case: config.worst_case.then(|| WorstCaseSummary {
+                final_log_growth: 0.0,
+                onset: None,
+                initial_state: Vec::new(),
+                initial_state_time_s: 0.0,
+                growth_exponents_1_s: Vec::new(),
+            }),
             wall_s: 0.0,
         }
     }

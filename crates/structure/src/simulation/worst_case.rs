@@ -1,0 +1,260 @@
+//! Worst-case transient growth (docs/model.md §5): the transition matrix Φ(t, 0) of the
+//! normalised state, z(t) = Φ(t, 0) z(0), and G(t) = ln σ_max(Φ(t, 0)), the largest
+//! amplification any unit initial state reaches by t (so g(t) ≤ G(t) for every z(0)).
+//!
+//! Φ is kept with Frobenius norm 1 and its scale accumulated as a log, as g is, so nothing
+//! overflows over a flight that grows by e³⁰⁰⁰. σ_max at each output sample comes from a power
+//! iteration on ΦᵀΦ started from the previous sample's singular vector (Φ changes little in
+//! one output interval, so two or three products suffice); the optimal initial state and the
+//! finite-time growth exponents come from a full SVD, at the onset and at the end only.
+
+use super::summary::WorstCaseSummary;
+use crate::error::StructureError;
+use nalgebra::{DMatrix, DVector};
+
+/// Most power-iteration products per sample.
+const MAX_POWER_STEPS: usize = 64;
+/// The power iteration stops when σ² changes by less than this, relatively.
+const POWER_TOLERANCE: f64 = 1e-14;
+/// Singular values below this fraction of σ_max are lost to rounding in the normalised Φ; their
+/// growth exponents are not reported.
+const RESOLVABLE: f64 = 1e-10;
+
+/// Φ(t, 0) = e^`log_scale` · `phi`, with ‖phi‖_F = 1.
+pub(super) struct Propagator {
+    pub(super) phi: DMatrix<f64>,
+    pub(super) log_scale: f64,
+    /// The leading right singular vector of the last sample (the power iteration's start).
+    leading: DVector<f64>,
+    scratch: DVector<f64>,
+}
+
+/// The optimal initial state at one time: the unit z(0) that reaches G there.
+#[derive(Clone, Debug)]
+pub(super) struct Leading {
+    /// Its components (largest positive).
+    pub(super) initial_state: Vec<f64>,
+}
+
+impl Propagator {
+    /// Φ(0, 0) = I for a state of `size`.
+    pub(super) fn identity(size: usize) -> Self {
+        let root = (size as f64).sqrt();
+        Self {
+            phi: DMatrix::identity(size, size) / root,
+            log_scale: root.ln(),
+            leading: DVector::from_element(size, 1.0 / root),
+            scratch: DVector::zeros(size),
+        }
+    }
+
+    /// Divide `phi` by its Frobenius norm and add the log of the norm to the scale; `t` names
+    /// the time in the error.
+    pub(super) fn renormalise(&mut self, t: f64) -> Result<(), StructureError> {
+        let norm = self.phi.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(StructureError::Numerical {
+                t_s: t,
+                message: format!("transition matrix norm became {norm} (non-finite or zero)"),
+            });
+        }
+        self.phi.unscale_mut(norm);
+        self.log_scale += norm.ln();
+        Ok(())
+    }
+
+    /// G(t) = ln σ_max(Φ), by the power iteration on ΦᵀΦ from the last sample's vector; by
+    /// the SVD when that has not converged in [`MAX_POWER_STEPS`] (σ₁ and σ₂ close together).
+    pub(super) fn log_growth(&mut self) -> f64 {
+        let mut v = std::mem::take(&mut self.leading);
+        let mut sigma2 = 0.0_f64;
+        let mut converged = false;
+        for _ in 0..MAX_POWER_STEPS {
+            self.scratch.gemv(1.0, &self.phi, &v, 0.0);
+            let next = self.scratch.norm_squared();
+            v.gemv_tr(1.0, &self.phi, &self.scratch, 0.0);
+            let norm = v.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                break;
+            }
+            v.unscale_mut(norm);
+            converged = (next - sigma2).abs() <= POWER_TOLERANCE * next;
+            sigma2 = next;
+            if converged {
+                break;
+            }
+        }
+        self.leading = v;
+        if !converged {
+            let svd = self.phi.clone().svd(false, true);
+            if let (Some((best, &sigma)), Some(v_t)) = (
+                svd.singular_values
+                    .iter()
+                    .enumerate()
+                    .max_by(|a, b| a.1.total_cmp(b.1)),
+                svd.v_t.as_ref(),
+            ) {
+                self.leading = v_t.row(best).transpose();
+                sigma2 = sigma * sigma;
+            }
+        }
+        self.log_scale + 0.5 * sigma2.ln()
+    }
+
+    /// The optimal initial state: the leading right singular vector, from the SVD of Φ.
+    pub(super) fn leading(&self) -> Leading {
+        let svd = self.phi.clone().svd(false, true);
+        let (best, _) =
+            svd.singular_values
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, 0.0),
+                    |(i, s), (j, x)| if x > s { (j, x) } else { (i, s) },
+                );
+        let mut initial_state: Vec<f64> = svd
+            .v_t
+            .map(|v_t| v_t.row(best).iter().copied().collect())
+            .unwrap_or_default();
+        let largest = initial_state
+            .iter()
+            .copied()
+            .fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
+        if largest < 0.0 {
+            initial_state.iter_mut().for_each(|x| *x = -*x);
+        }
+        Leading { initial_state }
+    }
+
+    /// The finite-time growth exponents ln σᵢ(Φ(t, 0))/t (1/s), largest first, as many as the
+    /// normalised Φ resolves (σᵢ ≥ 1e-10 σ_max).
+    pub(super) fn growth_exponents_1_s(&self, t: f64) -> Vec<f64> {
+        if t <= 0.0 {
+            return Vec::new();
+        }
+        let mut sigma: Vec<f64> = self.phi.singular_values().iter().copied().collect();
+        sigma.sort_by(|a, b| b.total_cmp(a));
+        let largest = sigma.first().copied().unwrap_or(0.0);
+        sigma
+            .into_iter()
+            .take_while(|&s| s > 0.0 && s >= RESOLVABLE * largest)
+            .map(|s| (self.log_scale + s.ln()) / t)
+            .collect()
+    }
+}
+
+/// The worst case during a run: Φ, the onset of G, the optimal initial state found there.
+pub(super) struct WorstCase {
+    pub(super) propagator: Propagator,
+    log_threshold: f64,
+    /// (t, G) of the previous output sample.
+    previous: Option<(f64, f64)>,
+    /// The sample the optimal initial state is for, and it (taken at the onset).
+    at_onset: Option<(f64, Leading)>,
+}
+
+impl WorstCase {
+    /// Φ(0, 0) = I for a state of `size`; the onset at G ≥ `log_threshold`.
+    pub(super) fn new(size: usize, log_threshold: f64) -> Self {
+        Self {
+            propagator: Propagator::identity(size),
+            log_threshold,
+            previous: None,
+            at_onset: None,
+        }
+    }
+
+    /// G at the output sample `t_k`, and the onset time when G first reaches the threshold in
+    /// (t_k−1, t_k] (interpolated linearly between the samples).
+    pub(super) fn sample(&mut self, t_k: f64) -> (f64, Option<f64>) {
+        let g = self.propagator.log_growth();
+        let mut onset = None;
+        if self.at_onset.is_none() && g >= self.log_threshold {
+            let (t_before, g_before) = self.previous.unwrap_or((t_k, g));
+            let frac = if g > g_before {
+                ((self.log_threshold - g_before) / (g - g_before)).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            onset = Some(t_before + frac * (t_k - t_before));
+            self.at_onset = Some((t_k, self.propagator.leading()));
+        }
+        self.previous = Some((t_k, g));
+        (g, onset)
+    }
+
+    /// The optimal initial state (at the onset, or at the end `t_end` without one) and the
+    /// growth exponents at the end, into `summary`.
+    pub(super) fn finish(&self, t_end: f64, summary: &mut WorstCaseSummary) {
+        let (time, leading) = match &self.at_onset {
+            Some((t, leading)) => (*t, leading.clone()),
+            None => (t_end, self.propagator.leading()),
+        };
+        summary.initial_state = leading.initial_state;
+        summary.initial_state_time_s = time;
+        summary.growth_exponents_1_s = self.propagator.growth_exponents_1_s(t_end);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A Φ with known singular values: U diag(σ) Vᵀ with random orthogonal U, V.
+    fn known(sigma: &[f64], seed: u64) -> (Propagator, DMatrix<f64>) {
+        let n = sigma.len();
+        let mut uniform = crate::test_support::uniform(seed);
+        let random = |u: &mut dyn FnMut() -> f64| DMatrix::from_fn(n, n, |_, _| u());
+        let u = random(&mut uniform).qr().q();
+        let v = random(&mut uniform).qr().q();
+        let phi = &u * DMatrix::from_diagonal(&DVector::from_column_slice(sigma)) * v.transpose();
+        let mut p = Propagator::identity(n);
+        p.phi = phi;
+        p.log_scale = 0.0;
+        p.renormalise(0.0).expect("finite");
+        (p, v)
+    }
+
+    #[test]
+    fn power_iteration_and_svd_find_sigma_max_and_its_vector() {
+        let (mut p, v) = known(&[7.0, 6.5, 2.0, 1.0, 0.5, 1e-3], 0x51);
+        // From the start vector (σ₂/σ₁ = 0.93: the power iteration alone would stop short, the
+        // SVD finishes), then warm: the same value.
+        for _ in 0..3 {
+            let g = p.log_growth();
+            assert!((g - 7f64.ln()).abs() < 1e-12, "{g}");
+        }
+        let leading = p.leading();
+        let dot: f64 = leading
+            .initial_state
+            .iter()
+            .zip(v.column(0).iter())
+            .map(|(a, b)| a * b)
+            .sum();
+        assert!((dot.abs() - 1.0).abs() < 1e-10, "{dot}");
+        let exponents = p.growth_exponents_1_s(2.0);
+        let expected: Vec<f64> = [7.0f64, 6.5, 2.0, 1.0, 0.5, 1e-3]
+            .iter()
+            .map(|s| s.ln() / 2.0)
+            .collect();
+        assert_eq!(exponents.len(), 6);
+        for (a, b) in exponents.iter().zip(&expected) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn unresolvable_singular_values_are_not_reported() {
+        // 1e-9 is 1e-15 of σ_max: rounding; 1.0 (1e-6 of it) is kept.
+        let (p, _) = known(&[1e6, 1.0, 1e-9], 0x52);
+        assert_eq!(p.growth_exponents_1_s(1.0).len(), 2);
+    }
+
+    #[test]
+    fn the_identity_has_no_growth() {
+        let mut p = Propagator::identity(8);
+        assert!(p.log_growth().abs() < 1e-15);
+        assert!(p.growth_exponents_1_s(1.0).iter().all(|e| e.abs() < 1e-15));
+    }
+}

@@ -1,0 +1,200 @@
+//! Worst-case transient growth G(t) = ln σ_max(Φ(t, 0)) (docs/model.md §5), against a closed
+//! form, the reference integrator, and its own definition: no initial state grows more than G,
+//! and the reported optimal initial state grows exactly that much.
+
+mod common;
+
+use common::{root, run_collect, scenario_file};
+use hyperbeam::scenario::Scenario;
+use nalgebra::{DMatrix, DVector};
+use structure::LoadState;
+use structure::simulation::{InitialState, IntegratorKind, RunStatus};
+
+/// Constant speed Ma 1 (v = 340 m/s, v̇ = 0, no burn, no heating): A is constant, non-normal
+/// and has growing modes.
+const STEADY: &str = r#"
+[vehicle]
+file = "@ROOT@/assets/vehicles/x51a.toml"
+[flight]
+initial_speed_m_s = 340.0
+accel_m_s2 = 0.0
+end = { duration_s = 0.3 }
+[analysis]
+modes = 6
+"#;
+
+fn boost() -> Scenario {
+    Scenario::load(&root().join("scenarios/x51a-boost-ma6.toml")).expect("boost scenario")
+}
+
+/// For constant A, Φ(t, 0) = exp(A_z t) exactly, so G(t) = ln ‖exp(A_z t)‖₂. A_z is built here
+/// from the assembled M, C, K as docs/model.md §5 defines it (x = [q, q̇], ẋ = A_x x with
+/// A_x = [0 I; −M⁻¹K −M⁻¹C]; z = D x, D = diag(Ω₀, 1), Ω₀ⱼ = √(Kⱼⱼ/Mⱼⱼ) at t = 0, all
+/// positive at Ma 1), exponentiated by nalgebra's own Padé code and its SVD: nothing shared
+/// with the run but the assembly. The fast integrator's exponential is exact for constant A
+/// and Φ is renormalised only by scalars, so the two agree to round-off: 1e-9 (g and G are
+/// about 20 here; the run takes 300 steps).
+#[test]
+fn constant_system_worst_case_is_the_norm_of_the_exponential() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenario = Scenario::load(&scenario_file(dir.path(), "steady", STEADY)).expect("load");
+    let (summary, samples) = run_collect(&scenario, None, |_| {});
+    assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
+    let model = scenario.model(None);
+    let m = model.assemble(&LoadState {
+        speed_m_s: 340.0,
+        fuel_kg_m: vec![250.8],
+        ..Default::default()
+    });
+    let n = m.mass.nrows();
+    let m_inv = m.mass.clone().try_inverse().expect("M invertible");
+    let mut a_x = DMatrix::zeros(2 * n, 2 * n);
+    a_x.view_mut((0, n), (n, n)).fill_with_identity();
+    a_x.view_mut((n, 0), (n, n))
+        .copy_from(&(-&m_inv * &m.stiffness));
+    a_x.view_mut((n, n), (n, n))
+        .copy_from(&(-&m_inv * &m.damping));
+    let omega0 = DVector::from_fn(n, |j, _| {
+        let k = m.stiffness[(j, j)];
+        assert!(k > 0.0, "K({j},{j}) > 0 at Ma 1");
+        (k / m.mass[(j, j)]).sqrt()
+    });
+    let d = DMatrix::from_diagonal(&DVector::from_fn(2 * n, |i, _| {
+        if i < n { omega0[i] } else { 1.0 }
+    }));
+    let d_inv = d.clone().try_inverse().expect("D invertible");
+    let a_z = &d * a_x * d_inv;
+    let mut worst = 0.0_f64;
+    for s in samples.iter().step_by(50) {
+        let exact = (&a_z * s.t_s).exp().singular_values().max().ln();
+        let got = s.worst_case_log_growth.expect("G is on by default");
+        worst = worst.max((got - exact).abs());
+        assert!(
+            s.log_growth <= got + 1e-12,
+            "g ≤ G at {}: {} vs {got}",
+            s.t_s,
+            s.log_growth
+        );
+    }
+    assert!(worst < 1e-9, "G vs ln‖exp(A t)‖₂: {worst:e}");
+    let found = summary.worst_case.as_ref().expect("worst case");
+    assert_eq!(
+        found.final_log_growth,
+        samples
+            .last()
+            .and_then(|s| s.worst_case_log_growth)
+            .expect("G")
+    );
+    assert!(found.final_log_growth > summary.final_log_growth);
+}
+
+/// On the first 0.6 s of the boost (through the worst-case onset at 0.40 s): g ≤ G at every
+/// sample; the fast G agrees with the reference (Dop853 on Φ, rtol 1e-10) to 1e-4, the bound
+/// g is held to (tests/time_domain.rs); the optimal initial state, run on its own, grows by
+/// G(t*) at the time t* it is optimal for (within the same 1e-4); random initial states grow
+/// less than G.
+#[test]
+fn no_initial_state_grows_more_than_g_and_the_optimal_one_reaches_it() {
+    let scenario = boost();
+    let until = Some(0.6);
+    let (fast, fast_samples) = run_collect(&scenario, until, |_| {});
+    assert_eq!(fast.status, RunStatus::Completed, "{:?}", fast.error);
+    let found = fast.worst_case.clone().expect("worst case");
+    let onset = found.onset.expect("G reaches ln 1000 before 0.6 s");
+    let g_onset = fast.onset.map_or(f64::INFINITY, |o| o.time_s);
+    assert!(
+        onset.time_s < g_onset,
+        "the worst case grows first: {} vs {g_onset}",
+        onset.time_s
+    );
+    for s in &fast_samples {
+        let g_max = s.worst_case_log_growth.expect("G");
+        assert!(s.log_growth <= g_max + 1e-9, "g ≤ G at {}", s.t_s);
+    }
+
+    let (reference, reference_samples) = run_collect(&scenario, Some(0.2), |c| {
+        c.integrator = IntegratorKind::Reference;
+    });
+    assert_eq!(reference.status, RunStatus::Completed);
+    let worst = fast_samples
+        .iter()
+        .zip(&reference_samples)
+        .map(|(a, b)| {
+            assert_eq!(a.t_s, b.t_s);
+            (a.worst_case_log_growth.expect("G") - b.worst_case_log_growth.expect("G")).abs()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-4, "fast vs reference G: {worst:e}");
+
+    // The optimal initial state for t* = initial_state_time_s.
+    let t_star = found.initial_state_time_s;
+    let v = &found.initial_state;
+    let norm: f64 = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!((norm - 1.0).abs() < 1e-12, "unit initial state: {norm}");
+    let n = v.len() / 2;
+    let (optimal, optimal_samples) = run_collect(&scenario, Some(t_star), |c| {
+        c.initial_state = InitialState::Vector {
+            z_q: v[..n].to_vec(),
+            q_dot: v[n..].to_vec(),
+        };
+    });
+    assert_eq!(optimal.status, RunStatus::Completed);
+    let g_star = fast_samples
+        .iter()
+        .find(|s| s.t_s == t_star)
+        .and_then(|s| s.worst_case_log_growth)
+        .expect("G at t*");
+    let reached = optimal_samples.last().expect("samples").log_growth;
+    assert!(
+        (reached - g_star).abs() < 1e-4,
+        "the optimal state grows by {reached}, G(t*) = {g_star}"
+    );
+
+    // Random unit initial states grow less (a fixed-seed LCG: reproducible).
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for _ in 0..3 {
+        let z: Vec<f64> = (0..2 * n).map(|_| uniform()).collect();
+        let (_, samples) = run_collect(&scenario, Some(t_star), |c| {
+            c.worst_case = false;
+            c.initial_state = InitialState::Vector {
+                z_q: z[..n].to_vec(),
+                q_dot: z[n..].to_vec(),
+            };
+        });
+        for (s, bound) in samples.iter().zip(&fast_samples) {
+            let g_max = bound.worst_case_log_growth.expect("G");
+            assert!(
+                s.log_growth <= g_max + 1e-4,
+                "at {}: {} > G = {g_max}",
+                s.t_s,
+                s.log_growth
+            );
+        }
+    }
+}
+
+/// `analysis.worst_case = false` leaves g and every other number as they are and reports no
+/// worst case (the summary's `worst_case` is null, the samples carry none).
+#[test]
+fn without_the_worst_case_g_is_unchanged() {
+    let scenario = boost();
+    let (with, with_samples) = run_collect(&scenario, Some(0.3), |_| {});
+    let (without, without_samples) = run_collect(&scenario, Some(0.3), |c| c.worst_case = false);
+    assert!(without.worst_case.is_none());
+    assert!(
+        without_samples
+            .iter()
+            .all(|s| s.worst_case_log_growth.is_none())
+    );
+    assert_eq!(with.steps, without.steps);
+    for (a, b) in with_samples.iter().zip(&without_samples) {
+        assert_eq!(a.log_growth, b.log_growth, "g at {}", a.t_s);
+        assert_eq!(a.q, b.q);
+    }
+}
