@@ -1077,17 +1077,13 @@ fn connect_streams_the_run_to_a_live_server() {
 }
 
 /// `run --connect` to a port where nothing listens: a clean failure, not a hang or a panic:
-/// exit code 74 (an output failure, README), summary.json saying "failed" with the viewer URL in the
-/// reason. Guards against a lost live stream reported as success, a panic in the gRPC sink,
-/// and a run that never returns. The wait is bounded (the recorder's flush to a viewer gives up
-/// after 60 s, `VIEWER_FLUSH_TIMEOUT`; 120 s leaves room on a loaded machine), so a hang fails
-/// this test instead of stalling the suite.
-///
-/// Ignored: today it hangs (the stream's drop after the failed flush joins a sink thread
-/// blocked on the never-connected gRPC channel; SIGINT does not stop it), and even when fixed
-/// it takes the 60 s flush timeout. Run with `--ignored`.
+/// exit code 74 (an output failure, README), summary.json saying "failed" with the viewer URL in
+/// the reason. Guards against a lost live stream reported as success, a panic in the gRPC sink,
+/// and a run that never returns (Rerun's gRPC client retries a refused connection forever and
+/// flushes without a limit on drop: this hung until the recorder's ViewerSink gave up after
+/// `CONNECT_GRACE`, 5 s). The wait is bounded at 120 s, so a hang fails this test instead of
+/// stalling the suite.
 #[test]
-#[ignore = "hangs today (--connect to a closed port never returns); takes >= 60 s when fixed"]
 fn connect_to_a_closed_port_fails_cleanly() {
     let dir = tempfile::tempdir().expect("tempdir");
     let url = format!("rerun+http://127.0.0.1:{}/proxy", closed_port());

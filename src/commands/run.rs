@@ -190,6 +190,7 @@ impl RunArgs {
                 .filter(|_| !args.no_rrd)
                 .map(|r| (&rrd_path, r.committed().is_some())),
         ];
+        let viewer_lost = rerun.as_ref().is_some_and(RerunRecorder::viewer_lost);
         drop(mcap);
         drop(rerun);
         let files = recordings
@@ -221,6 +222,12 @@ impl RunArgs {
                  written is in {}",
                 path.display(),
                 recorder::partial_path(path).display()
+            );
+            exit = Exit::OutputFailure;
+        }
+        if viewer_lost {
+            eprintln!(
+                "error: the live stream to the viewer is incomplete (see the summary's error)"
             );
             exit = Exit::OutputFailure;
         }

@@ -74,6 +74,14 @@ pub enum RecorderError {
         #[source]
         source: rerun::sink::SinkFlushError,
     },
+    /// The live viewer could not be reached, or dropped the connection.
+    #[error("viewer {url}: {reason}")]
+    Viewer {
+        /// The viewer's address.
+        url: String,
+        /// What happened.
+        reason: String,
+    },
     /// A sample arrived before [`structure::observer::FlightObserver::start`] or after
     /// [`structure::observer::FlightObserver::finish`].
     #[error("recorder for {destination} used outside start()..finish(): {call}")]
@@ -106,6 +114,7 @@ impl RecorderError {
                 | Self::Mcap { .. }
                 | Self::Rerun { .. }
                 | Self::RerunFlush { .. }
+                | Self::Viewer { .. }
         )
     }
 }

@@ -16,7 +16,9 @@
 //! complete `finish` (flushed, fsynced); after any write error the file keeps its `.partial`
 //! name, and the error (file and OS error) reaches the run at the next sample. The `.rrd` goes
 //! through a log sink of this crate that reports its write errors (Rerun's own file sink only
-//! logs them). `committed()` tells whether the file reached its final name.
+//! logs them). `committed()` tells whether the file reached its final name. A live viewer that
+//! does not accept the connection within 5 s, or drops it, is reported the same way
+//! (`viewer_sink.rs`; Rerun's gRPC client would retry and wait forever).
 //!
 //! ## One time axis
 //!
@@ -79,6 +81,7 @@ mod rerun_blueprint;
 mod rerun_recorder;
 mod rrd_file;
 mod schemas;
+mod viewer_sink;
 mod writer_thread;
 
 pub use beam::{DRAWN_AMPLITUDE_PER_LENGTH, SHAPE_SPACING_PER_LENGTH};

@@ -12,6 +12,7 @@ use crate::output_file::{OutputFile, partial_path};
 use crate::rerun_batches::{BarBatch, SeriesBatch, StripBatch, padded, stream_error};
 use crate::rerun_blueprint::blueprint;
 use crate::rrd_file::{RrdFileSink, RrdFileStatus};
+use crate::viewer_sink::{ViewerSink, ViewerStatus};
 use rerun::blueprint::BlueprintActivation;
 use rerun::sink::LogSink;
 use rerun::{RecordingStream, RecordingStreamBuilder, TimeCell};
@@ -131,6 +132,10 @@ pub struct RerunRecorder {
     run: Option<RerunSession>,
     /// The `.rrd` file being written (`NAME.partial`) and how its writer is doing.
     file: Option<(PathBuf, Arc<RrdFileStatus>)>,
+    /// The live viewer's URL and whether it has been given up.
+    viewer: Option<(String, Arc<ViewerStatus>)>,
+    /// The viewer's failure has been returned once (it is not repeated).
+    viewer_reported: bool,
     /// A write failed: the file is not complete and is never committed.
     failed: bool,
     /// The final name, once the file is complete and renamed there.
@@ -183,6 +188,7 @@ impl RerunRecorder {
         };
         let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
         let mut file = None;
+        let mut viewer = None;
         if let Some(path) = path {
             let output = OutputFile::create(path)?;
             let partial = output.partial_path().to_owned();
@@ -197,7 +203,9 @@ impl RerunRecorder {
             let uri: rerun::external::re_uri::ProxyUri = url.parse().map_err(|e| {
                 stream_error(&destination, rerun::RecordingStreamError::UriError(e))
             })?;
-            sinks.push(Box::new(rerun::sink::GrpcSink::new(uri)));
+            let (sink, status) = ViewerSink::new(rerun::sink::GrpcSink::new(uri));
+            sinks.push(Box::new(sink));
+            viewer = Some((url.to_owned(), status));
         }
         let stream = builder()
             .set_sinks(sinks)
@@ -211,6 +219,8 @@ impl RerunRecorder {
             stream: Some(stream),
             run: None,
             file,
+            viewer,
+            viewer_reported: false,
             failed: false,
             committed: None,
         })
@@ -221,6 +231,31 @@ impl RerunRecorder {
     /// `NAME.partial`).
     pub fn committed(&self) -> Option<&Path> {
         self.committed.as_deref()
+    }
+
+    /// The live viewer could not be reached or dropped the connection (the stream to it is
+    /// incomplete; a file beside it is not affected).
+    pub fn viewer_lost(&self) -> bool {
+        self.viewer
+            .as_ref()
+            .is_some_and(|(_, status)| status.failure().is_some())
+    }
+
+    /// Why the live viewer was given up, the first time it is asked after that.
+    fn viewer_error(&mut self) -> Result<(), RecorderError> {
+        let Some((url, status)) = &self.viewer else {
+            return Ok(());
+        };
+        match status.failure() {
+            Some(reason) if !self.viewer_reported => {
+                self.viewer_reported = true;
+                Err(RecorderError::Viewer {
+                    url: url.clone(),
+                    reason,
+                })
+            }
+            _ => Ok(()),
+        }
     }
 
     /// The file's first write error, as soon as its writer thread has met it.
@@ -247,9 +282,13 @@ impl RerunRecorder {
             // Reported already: the file stays partial; nothing more is recorded.
             return Ok(());
         }
-        let result = self.file_error().and_then(|()| call(self));
+        let result = self
+            .file_error()
+            .and_then(|()| self.viewer_error())
+            .and_then(|()| call(self));
         if let Err(e) = &result {
-            self.failed |= e.is_output_failure();
+            // A lost viewer leaves the file as good as it was.
+            self.failed |= e.is_output_failure() && !matches!(e, RecorderError::Viewer { .. });
         }
         result
     }
@@ -595,7 +634,7 @@ impl RerunRecorder {
         let Some(rec) = self.stream.take() else {
             return Ok(()); // finished already
         };
-        let destination = &self.destination;
+        let destination = &self.destination.clone();
         if let Some(mut run) = self.run.take() {
             run.flight.send(&rec, destination)?;
             run.response.send(&rec, destination)?;
@@ -623,10 +662,17 @@ impl RerunRecorder {
         // Dropping the last handle drops the sinks: the file's thread writes the footer.
         drop(rec);
         self.file_error()?;
-        flushed.map_err(|source| RecorderError::RerunFlush {
-            destination: destination.clone(),
-            source,
-        })?;
+        let lost = self
+            .viewer
+            .as_ref()
+            .is_some_and(|(_, s)| s.failure().is_some());
+        let viewer = self.viewer_error();
+        if !lost {
+            flushed.map_err(|source| RecorderError::RerunFlush {
+                destination: destination.clone(),
+                source,
+            })?;
+        }
         if let Some((path, status)) = &self.file {
             let file = match status.take() {
                 Some(Ok(file)) => file,
@@ -647,7 +693,7 @@ impl RerunRecorder {
                 self.committed = Some(file.commit()?);
             }
         }
-        Ok(())
+        viewer
     }
 }
 
@@ -689,7 +735,15 @@ impl FlightObserver for RerunRecorder {
 
     fn finish(&mut self, summary: &RunSummary) -> Result<(), ObserverError> {
         let summary = summary.recorded_json();
-        Ok(self.watch(|r| r.end(&summary, true))?)
+        if self.failed {
+            return Ok(()); // reported already; the file stays partial
+        }
+        // Not `watch`: a lost viewer must not keep the file from its end and its commit.
+        let result = self.file_error().and_then(|()| self.end(&summary, true));
+        if let Err(e) = &result {
+            self.failed |= e.is_output_failure() && !matches!(e, RecorderError::Viewer { .. });
+        }
+        Ok(result?)
     }
 }
 
