@@ -287,8 +287,7 @@ impl RerunRecorder {
             .and_then(|()| self.viewer_error())
             .and_then(|()| call(self));
         if let Err(e) = &result {
-            // A lost viewer leaves the file as good as it was.
-            self.failed |= e.is_output_failure() && !matches!(e, RecorderError::Viewer { .. });
+            self.failed |= leaves_file_incomplete(e);
         }
         result
     }
@@ -662,10 +661,7 @@ impl RerunRecorder {
         // Dropping the last handle drops the sinks: the file's thread writes the footer.
         drop(rec);
         self.file_error()?;
-        let lost = self
-            .viewer
-            .as_ref()
-            .is_some_and(|(_, s)| s.failure().is_some());
+        let lost = self.viewer_lost();
         let viewer = self.viewer_error();
         if !lost {
             flushed.map_err(|source| RecorderError::RerunFlush {
@@ -695,6 +691,11 @@ impl RerunRecorder {
         }
         viewer
     }
+}
+
+/// The error leaves the `.rrd` incomplete (a lost viewer leaves the file as good as it was).
+fn leaves_file_incomplete(e: &RecorderError) -> bool {
+    e.is_output_failure() && !matches!(e, RecorderError::Viewer { .. })
 }
 
 /// The I/O error inside an encoder's error (or the error as one).
@@ -741,7 +742,7 @@ impl FlightObserver for RerunRecorder {
         // Not `watch`: a lost viewer must not keep the file from its end and its commit.
         let result = self.file_error().and_then(|()| self.end(&summary, true));
         if let Err(e) = &result {
-            self.failed |= e.is_output_failure() && !matches!(e, RecorderError::Viewer { .. });
+            self.failed |= leaves_file_incomplete(e);
         }
         Ok(result?)
     }

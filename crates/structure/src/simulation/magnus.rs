@@ -9,7 +9,7 @@
 
 use super::dynamics::{Dynamics, state_component_label};
 use super::response::{Response, StepCounts};
-use super::worst_case::Propagator;
+use super::worst_case::{Propagator, normalise};
 use crate::error::StructureError;
 use crate::expm::{Expm, gemm_small};
 use nalgebra::{DMatrix, DVector};
@@ -175,18 +175,8 @@ impl Magnus {
                         &work.phi,
                         0.0,
                     );
-                    let phi_norm = work.phi_next.norm();
-                    if !(phi_norm.is_finite() && phi_norm > 0.0) {
-                        return Err(StructureError::Numerical {
-                            t_s: t,
-                            message: format!(
-                                "fast integrator: transition matrix norm became {phi_norm}"
-                            ),
-                        });
-                    }
-                    work.phi_next.unscale_mut(phi_norm);
+                    phi_log_scale += normalise(&mut work.phi_next, t)?;
                     std::mem::swap(&mut work.phi, &mut work.phi_next);
-                    phi_log_scale += phi_norm.ln();
                 }
             }
             if let Some((t, error, component)) = rejected {

@@ -51,15 +51,7 @@ impl Propagator {
     /// Divide `phi` by its Frobenius norm and add the log of the norm to the scale; `t` names
     /// the time in the error.
     pub(super) fn renormalise(&mut self, t: f64) -> Result<(), StructureError> {
-        let norm = self.phi.norm();
-        if !(norm.is_finite() && norm > 0.0) {
-            return Err(StructureError::Numerical {
-                t_s: t,
-                message: format!("transition matrix norm became {norm} (non-finite or zero)"),
-            });
-        }
-        self.phi.unscale_mut(norm);
-        self.log_scale += norm.ln();
+        self.log_scale += normalise(&mut self.phi, t)?;
         Ok(())
     }
 
@@ -85,37 +77,29 @@ impl Propagator {
             }
         }
         self.leading = v;
-        if !converged {
-            let svd = self.phi.clone().svd(false, true);
-            if let (Some((best, &sigma)), Some(v_t)) = (
-                svd.singular_values
-                    .iter()
-                    .enumerate()
-                    .max_by(|a, b| a.1.total_cmp(b.1)),
-                svd.v_t.as_ref(),
-            ) {
-                self.leading = v_t.row(best).transpose();
-                sigma2 = sigma * sigma;
-            }
+        if !converged && let Some((sigma, v)) = self.largest_singular() {
+            self.leading = v;
+            sigma2 = sigma * sigma;
         }
         self.log_scale + 0.5 * sigma2.ln()
     }
 
+    /// σ_max(phi) and its right singular vector, from the SVD.
+    fn largest_singular(&self) -> Option<(f64, DVector<f64>)> {
+        let svd = self.phi.clone().svd(false, true);
+        let (best, &sigma) = svd
+            .singular_values
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))?;
+        Some((sigma, svd.v_t?.row(best).transpose()))
+    }
+
     /// The optimal initial state: the leading right singular vector, from the SVD of Φ.
     pub(super) fn leading(&self) -> Leading {
-        let svd = self.phi.clone().svd(false, true);
-        let (best, _) =
-            svd.singular_values
-                .iter()
-                .copied()
-                .enumerate()
-                .fold(
-                    (0, 0.0),
-                    |(i, s), (j, x)| if x > s { (j, x) } else { (i, s) },
-                );
-        let mut initial_state: Vec<f64> = svd
-            .v_t
-            .map(|v_t| v_t.row(best).iter().copied().collect())
+        let mut initial_state: Vec<f64> = self
+            .largest_singular()
+            .map(|(_, v)| v.iter().copied().collect())
             .unwrap_or_default();
         let largest = initial_state
             .iter()
@@ -142,6 +126,20 @@ impl Propagator {
             .map(|s| (self.log_scale + s.ln()) / t)
             .collect()
     }
+}
+
+/// Divide `phi` by its Frobenius norm and return the norm's log; `t` names the time in the
+/// error.
+pub(super) fn normalise(phi: &mut DMatrix<f64>, t: f64) -> Result<f64, StructureError> {
+    let norm = phi.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        return Err(StructureError::Numerical {
+            t_s: t,
+            message: format!("transition matrix norm became {norm} (non-finite or zero)"),
+        });
+    }
+    phi.unscale_mut(norm);
+    Ok(norm.ln())
 }
 
 /// The worst case during a run: Φ, the onset of G, the optimal initial state found there.
