@@ -2,8 +2,12 @@
 //! tracking at 1 kHz) with the fast integrator, two cases of 10 samples each: with no observer
 //! (the time loop and the frozen-time tracking alone), and with both recorders at their default
 //! rates writing `b.mcap` and `b.rrd` into a temporary directory (the difference is the
-//! recording overhead). With `HYPERBEAM_BENCH_REFERENCE=1` it also times one run of the
-//! reference integrator (Dop853) without observer and prints it, for the ratio of the two.
+//! recording overhead). Then one run each at n = 20 and n = 40 modes (the targets:
+//! n = 6 ≤ 0.2 s, n = 20 ≤ 2 s, n = 40 ≤ 10 s), no observer, printed with their step counts:
+//! at tens of seconds a run, ten samples of them would take too long for a benchmark one
+//! reruns (`HYPERBEAM_BENCH_MODES="20 40"` by default; empty to skip). With
+//! `HYPERBEAM_BENCH_REFERENCE=1` it also times one run of the reference integrator (Dop853)
+//! without observer and prints it, for the ratio of the two.
 #![allow(missing_docs)] // criterion_group! generates an undocumented pub fn
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -12,16 +16,27 @@ use recorder::{McapRecorder, RecordingOptions, RerunRecorder};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use structure::observer::{Fanout, FlightObserver};
-use structure::simulation::{IntegratorKind, Simulation};
+use structure::simulation::{IntegratorKind, RunSummary, Simulation};
 
 fn run(scenario: &Scenario, integrator: IntegratorKind, observer: &mut dyn FlightObserver) -> f64 {
+    run_with_modes(scenario, integrator, None, observer).final_log_growth
+}
+
+fn run_with_modes(
+    scenario: &Scenario,
+    integrator: IntegratorKind,
+    modes: Option<usize>,
+    observer: &mut dyn FlightObserver,
+) -> RunSummary {
     let mut config = scenario.file.analysis.clone();
     config.integrator = integrator;
-    let model = scenario.model(None);
-    let summary = Simulation::new(&model, &scenario.flight, &config)
+    if let Some(n) = modes {
+        config.modes = n;
+    }
+    let model = scenario.model(modes);
+    Simulation::new(&model, &scenario.flight, &config)
         .scenario(&scenario.name, &scenario.text)
-        .run(observer, &AtomicBool::new(false));
-    summary.final_log_growth
+        .run(observer, &AtomicBool::new(false))
 }
 
 struct Nothing;
@@ -49,6 +64,19 @@ fn bench(c: &mut Criterion) {
         })
     });
     group.finish();
+    let sizes = std::env::var("HYPERBEAM_BENCH_MODES").unwrap_or_else(|_| "20 40".into());
+    for n in sizes.split_whitespace().filter_map(|n| n.parse().ok()) {
+        let summary = run_with_modes(&scenario, IntegratorKind::Fast, Some(n), &mut Nothing);
+        eprintln!(
+            "fast, no recorders, n = {n}: {:.2} s wall, {} steps, {} tracking instants{}",
+            summary.wall_s,
+            summary.steps,
+            summary.tracking_instants,
+            summary
+                .error
+                .map_or(String::new(), |e| format!(", failed: {e}"))
+        );
+    }
     if std::env::var_os("HYPERBEAM_BENCH_REFERENCE").is_some() {
         let clock = std::time::Instant::now();
         run(&scenario, IntegratorKind::Reference, &mut Nothing);

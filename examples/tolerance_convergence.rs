@@ -1,7 +1,9 @@
-//! The fast integrator's error against its tolerance: the boost's first `T` seconds
-//! (default 0.5) with `fast_tolerance` from 1e-3 to 1e-8, each against the Dop853 reference at
+//! The fast integrators' error against their tolerance: the boost's first `T` seconds
+//! (default 0.5) with `fast_tolerance` from 1e-3 to 1e-12 for the eigenframe integrator and
+//! to 1e-7 for Magnus alone, each against the Dop853 reference at
 //! rtol `R` (default 1e-11; atol R/100) with Φ, for G, printed as the markdown table of
-//! docs/convergence.md (`cargo run --release --example tolerance_convergence [-- T [R]]`).
+//! docs/convergence.md (`cargo run --release --example tolerance_convergence [-- T [R [N]]]`,
+//! N the number of modes, default the scenario's 6).
 
 use hyperbeam::scenario::Scenario;
 use std::sync::atomic::AtomicBool;
@@ -54,9 +56,13 @@ fn main() -> anyhow::Result<()> {
         Some(r) => r.parse()?,
         None => 1e-11,
     };
+    let modes: Option<usize> = std::env::args().nth(3).map(|n| n.parse()).transpose()?;
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/x51a-boost-ma6.toml");
-    let scenario = Scenario::load(&path)?;
+    let mut scenario = Scenario::load(&path)?;
+    if let Some(n) = modes {
+        scenario.file.analysis.modes = n;
+    }
     let (reference, exact) = run(&scenario, until_s, |c| {
         c.integrator = IntegratorKind::Reference;
         c.reference_rtol = rtol;
@@ -67,18 +73,30 @@ fn main() -> anyhow::Result<()> {
         "reference: {:?}",
         reference.error
     );
-    println!("| fast_tolerance | max abs(Δg) | max abs(ΔG) | steps | wall (s) |");
-    println!("|---|---|---|---|---|");
-    for tolerance in [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8] {
-        let (summary, fast) = run(&scenario, until_s, |c| c.fast_tolerance = tolerance);
-        anyhow::ensure!(summary.error.is_none(), "fast: {:?}", summary.error);
-        println!(
-            "| {tolerance:e} | {:.2e} | {:.2e} | {} | {:.2} |",
-            max_difference(&fast.g, &exact.g),
-            max_difference(&fast.worst, &exact.worst),
-            summary.steps,
-            summary.wall_s
-        );
+    println!("| integrator | fast_tolerance | max abs(Δg) | max abs(ΔG) | steps | wall (s) |");
+    println!("|---|---|---|---|---|---|");
+    let tolerances = [1e-3, 1e-5, 1e-7, 1e-9, 1e-10, 1e-11, 1e-12];
+    for (name, integrator) in [
+        ("fast", IntegratorKind::Fast),
+        ("magnus", IntegratorKind::Magnus),
+    ] {
+        for tolerance in tolerances {
+            if integrator == IntegratorKind::Magnus && tolerance < 1e-8 {
+                continue; // below its error floor: only more steps
+            }
+            let (summary, fast) = run(&scenario, until_s, |c| {
+                c.integrator = integrator;
+                c.fast_tolerance = tolerance;
+            });
+            anyhow::ensure!(summary.error.is_none(), "{name}: {:?}", summary.error);
+            println!(
+                "| {name} | {tolerance:e} | {:.2e} | {:.2e} | {} | {:.2} |",
+                max_difference(&fast.g, &exact.g),
+                max_difference(&fast.worst, &exact.worst),
+                summary.steps,
+                summary.wall_s
+            );
+        }
     }
     println!(
         "\nReference (rtol {rtol:e}): {} steps, {:.1} s over {until_s} s of flight.",

@@ -1,4 +1,4 @@
-//! Time-domain validation: the fast Magnus integrator against closed forms and the Dop853
+//! Time-domain validation: the fast (eigenframe) and Magnus integrators against closed forms and the Dop853
 //! reference. Guards against a wrong step control, a wrong order, a wrong normalisation of g
 //! and an integrator that drifts from the reference.
 
@@ -141,10 +141,12 @@ fn max_g_difference(a: &[common::Sample], b: &[common::Sample]) -> f64 {
 /// issue's requirement, i.e. the amplitude within 0.01 %). The Dop853 run is slow (its step is
 /// bound by the highest mode, ~2.8 kHz): opt-in with `HYPERBEAM_FULL_REFERENCE=1`.
 ///
-/// **It fails today** (measured 2026-12-15): max |g_fast − g_ref| = 2.96e-4 at the default
-/// fast tolerance (g_end 3676.339853 vs 3676.339785; 42 000 fast steps, 10 977 211 Dop853
-/// steps, 5 min 20 s). The requirement stays; the fast integrator (or its default tolerance)
-/// is what has to change.
+/// **It failed** with Magnus as the fast integrator (measured 2026-12-15): max |g_fast − g_ref|
+/// = 2.96e-4 at the default fast tolerance (g_end 3676.339853 vs 3676.339785; 42 000 fast
+/// steps, 10 977 211 Dop853 steps, 5 min 20 s). The eigenframe integrator ends at 3676.339854
+/// (10 202 steps), 6e-7 from Magnus: two independent fast methods agree where Dop853 at rtol
+/// 1e-10 differs by 7e-5, so the reference is the likelier culprit; not re-run with the
+/// eigenframe. The requirement stays.
 #[test]
 fn fast_matches_reference_on_the_whole_boost() {
     if std::env::var("HYPERBEAM_FULL_REFERENCE").as_deref() != Ok("1") {
@@ -178,49 +180,63 @@ fn fast_matches_reference_on_the_whole_boost() {
     assert!(diff < 1e-4, "g differs by {diff:e}");
 }
 
-/// Boost cut for the 100 Hz step-control test (s).
+/// Boost cut for the step-control tests (s).
 const REFINING_SPAN_S: f64 = 1.0;
 
 /// Guards against a broken error estimate or step control in the fast integrator. At the
-/// 1 kHz output rate one Magnus step per interval always meets the tolerance, so the control
-/// never acts and a broken estimator passes; at 100 Hz (10 ms intervals, the longest step)
-/// it must cut the intervals. Checked: (1) steps were redone (`rejected_steps` counts the
-/// steps of each discarded attempt) and more steps than intervals were taken; (2) g stays
-/// within 1e-4 of the Dop853 reference at every sample; (3) the counter-check: the same run
-/// with refinement disabled (tolerance ∞: one step per interval) errs 10× more, so this
-/// case needs the control and a zero error estimate fails (2).
+/// 1 kHz output rate one eigenframe step per interval meets the tolerance, and so it does at
+/// 100 Hz; at 10 Hz output (100 ms intervals, the longest step) it must cut the intervals.
+/// Checked as in [`magnus_step_control_acts_at_100_hz_output`].
 #[test]
-fn step_control_acts_at_100_hz_output_and_keeps_the_reference() {
+fn step_control_acts_at_10_hz_output_and_keeps_the_reference() {
+    step_control_acts(IntegratorKind::Fast, 10.0);
+}
+
+/// The same for the Magnus integrator alone, at 100 Hz output (10 ms intervals): at 1 kHz one
+/// Magnus step per interval always meets the tolerance.
+#[test]
+fn magnus_step_control_acts_at_100_hz_output() {
+    step_control_acts(IntegratorKind::Magnus, 100.0);
+}
+
+/// `integrator` at output and tracking rate `rate_hz` over the first [`REFINING_SPAN_S`]:
+/// (1) steps were redone (`rejected_steps` counts the steps of each discarded attempt) and
+/// more steps than intervals were taken; (2) g stays within 1e-4 of the Dop853 reference at
+/// every sample; (3) the counter-check: the same run with refinement disabled (tolerance ∞:
+/// one step per interval) errs 10× more, so this case needs the control and a zero error
+/// estimate fails (2).
+fn step_control_acts(integrator: IntegratorKind, rate_hz: f64) {
     let scenario = boost();
-    let at_100_hz = |c: &mut structure::simulation::AnalysisConfig| {
-        c.response_rate_hz = 100.0;
-        c.tracking_rate_hz = 100.0;
+    let at_rate = |c: &mut structure::simulation::AnalysisConfig| {
+        c.response_rate_hz = rate_hz;
+        c.tracking_rate_hz = rate_hz;
+        c.integrator = integrator;
     };
     let (reference, ref_samples) = run_collect(&scenario, Some(REFINING_SPAN_S), |c| {
-        at_100_hz(c);
+        at_rate(c);
         c.integrator = IntegratorKind::Reference;
         c.worst_case = false;
     });
-    let (fast, samples) = run_collect(&scenario, Some(REFINING_SPAN_S), at_100_hz);
+    let (fast, samples) = run_collect(&scenario, Some(REFINING_SPAN_S), at_rate);
     let (coarse, coarse_samples) = run_collect(&scenario, Some(REFINING_SPAN_S), |c| {
-        at_100_hz(c);
+        at_rate(c);
         c.fast_tolerance = f64::INFINITY;
     });
     for (name, s) in [
         ("reference", &reference),
-        ("fast", &fast),
+        ("refined", &fast),
         ("coarse", &coarse),
     ] {
         assert_eq!(s.status, RunStatus::Completed, "{name}: {:?}", s.error);
     }
-    let intervals = (REFINING_SPAN_S * 100.0).round() as u64;
-    assert_eq!(samples.len() as u64, intervals + 1, "fast run: samples");
+    let intervals = (REFINING_SPAN_S * rate_hz).round() as u64;
+    assert_eq!(samples.len() as u64, intervals + 1, "refined run: samples");
     let diff = max_g_difference(&samples, &ref_samples);
     let coarse_diff = max_g_difference(&coarse_samples, &ref_samples);
     eprintln!(
-        "100 Hz, {REFINING_SPAN_S} s: {intervals} intervals; fast: {} steps, {} redone, \
-         max |dg| = {diff:.3e}; without refinement: {} steps, max |dg| = {coarse_diff:.3e}; \
-         g_end = {:.4}",
+        "{integrator:?} at {rate_hz} Hz, {REFINING_SPAN_S} s: {intervals} intervals; refined: {} \
+         steps, {} redone, max |dg| = {diff:.3e}; without refinement: {} steps, max |dg| = \
+         {coarse_diff:.3e}; g_end = {:.4}",
         fast.steps, fast.rejected_steps, coarse.steps, reference.final_log_growth
     );
     assert!(fast.rejected_steps > 0, "the step control never acted");
@@ -327,55 +343,91 @@ fn slowly_varying_onset_agrees_with_frozen_prediction() {
     );
 }
 
-/// Order of accuracy: with fixed steps h (tolerance never triggers refinement) on the boost's
-/// first 0.2 s (smooth: v = 200t, 3 modes, ω_max = 2π·776 rad/s), halving h cuts the error in
-/// z(t_end) by ~2⁴ = 16 (Magnus 4) once ω_max·h ≲ 3; measured (error vs h = 1/51 200 s):
-/// h = 1.25 ms: 1.7e-5, 0.625 ms: 1.7e-6 (ratio 10, pre-asymptotic), 0.3125 ms: 1.0e-7 (17.3),
-/// 0.156 ms: 5.7e-9 (17.7). We require an observed order in [3.7, 4.3] on the last two halvings.
-#[test]
-fn fast_integrator_is_fourth_order() {
-    let scenario = boost();
-    let run = |rate: f64| {
-        let (summary, samples) = run_collect(&scenario, Some(0.2), |c| {
-            c.modes = 3;
-            c.fast_tolerance = 0.999;
-            c.response_rate_hz = rate;
-            c.tracking_rate_hz = 100.0;
-        });
-        assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
-        let s = samples.last().expect("sample").clone();
-        let scale = s.log_growth.exp();
-        (
-            s.q.iter()
-                .chain(&s.q_dot)
-                .map(|x| x * scale)
-                .collect::<Vec<f64>>(),
-            s.log_growth,
-        )
-    };
-    let (exact, _) = run(51200.0);
-    let mut table = String::from("     h (s)        error     ratio\n");
+/// z(0.2 s) of the boost's first 0.2 s (smooth: v = 200t) with `modes` modes and fixed steps
+/// h = 1/`rate` (tolerance 0.999 never refines), the physical state (scaled by e^g).
+fn end_state(integrator: IntegratorKind, modes: usize, rate: f64) -> Vec<f64> {
+    let (summary, samples) = run_collect(&boost(), Some(0.2), |c| {
+        c.integrator = integrator;
+        c.modes = modes;
+        c.fast_tolerance = 0.999;
+        c.response_rate_hz = rate;
+        c.tracking_rate_hz = 100.0;
+        c.worst_case = false;
+    });
+    assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
+    let s = samples.last().expect("sample").clone();
+    let scale = s.log_growth.exp();
+    s.q.iter().chain(&s.q_dot).map(|x| x * scale).collect()
+}
+
+/// ‖z − z_exact‖/‖z_exact‖.
+fn relative_error(z: &[f64], exact: &[f64]) -> f64 {
+    let norm = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
+    z.iter()
+        .zip(exact)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        / norm
+}
+
+/// Errors of z(0.2 s) at h = 1/1600, 1/3200, 1/6400 s against h = 1/51 200 s, as a table.
+fn fixed_step_errors(integrator: IntegratorKind, modes: usize) -> (Vec<f64>, String) {
+    let exact = end_state(integrator, modes, 51200.0);
+    let mut table = format!("{integrator:?}, {modes} modes\n     h (s)        error     ratio\n");
     let mut errors = Vec::new();
     for rate in [1600.0, 3200.0, 6400.0] {
-        let (z, _) = run(rate);
-        let norm = exact.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let err = z
-            .iter()
-            .zip(&exact)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt()
-            / norm;
+        let err = relative_error(&end_state(integrator, modes, rate), &exact);
         let ratio = errors.last().map_or(f64::NAN, |&e: &f64| e / err);
         table.push_str(&format!("{:10.2e} {err:12.3e} {ratio:9.2}\n", 1.0 / rate));
         errors.push(err);
     }
     eprintln!("{table}");
+    (errors, table)
+}
+
+/// Order of accuracy of Magnus alone: with fixed steps on the boost's first 0.2 s (3 modes,
+/// ω_max = 2π·776 rad/s), halving h cuts the error in z(t_end) by ~2⁴ = 16 once ω_max·h ≲ 3;
+/// measured (error vs h = 1/51 200 s): h = 1.25 ms: 1.7e-5, 0.625 ms: 1.7e-6 (ratio 10,
+/// pre-asymptotic), 0.3125 ms: 1.0e-7 (17.3), 0.156 ms: 5.7e-9 (17.7). We require an observed
+/// order in [3.7, 4.3] on the last two halvings.
+#[test]
+fn magnus_is_fourth_order() {
+    let (errors, table) = fixed_step_errors(IntegratorKind::Magnus, 3);
     for w in errors.windows(2) {
         let order = (w[0] / w[1]).log2();
         assert!(
             (3.7..=4.3).contains(&order),
             "observed order {order:.2}\n{table}"
         );
+    }
+}
+
+/// The fast (eigenframe) integrator's error does not grow with the highest frequency. Same
+/// fixed-step runs at 3 modes (ω_max·h = 0.76 … 3) and 10 (ω_max = 2π·6 170 rad/s:
+/// ω_max·h = 6 … 24, where Magnus is pre-asymptotic). Measured at 3 modes: 4.8e-9, 4.6e-10,
+/// 4.8e-11 (ratios 10.4, 9.7: third order, the frame's commutator term of size h⁴‖Ȧ‖²
+/// left out; Magnus at 0.625 ms: 1.7e-6); at 10 modes 2.0e-8, 4.3e-9, 8.0e-10 (ratios 4.7,
+/// 5.4: second order where the frame's generator oscillates within a step, at errors that
+/// stay below 1e-7). Required: at both n an observed order of at least 1.8 (and at most 4.3),
+/// every error below 1e-7, and at 10 modes and h = 0.625 ms Magnus at least 100× worse.
+#[test]
+fn fast_integrator_error_does_not_grow_with_frequency() {
+    for modes in [3, 10] {
+        let (errors, table) = fixed_step_errors(IntegratorKind::Fast, modes);
+        for w in errors.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(
+                (1.8..=4.3).contains(&order),
+                "observed order {order:.2}\n{table}"
+            );
+        }
+        assert!(errors.iter().all(|&e| e < 1e-7), "{table}");
+        if modes == 10 {
+            let exact = end_state(IntegratorKind::Magnus, modes, 51200.0);
+            let magnus = relative_error(&end_state(IntegratorKind::Magnus, modes, 1600.0), &exact);
+            eprintln!("Magnus, 10 modes, h = 6.25e-4 s: {magnus:.3e}");
+            assert!(magnus > 100.0 * errors[0], "Magnus {magnus:e}\n{table}");
+        }
     }
 }

@@ -77,8 +77,10 @@ pub struct RunArgs {
 /// CLI names of the integrators.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub enum IntegratorArg {
-    /// Fourth-order Magnus.
+    /// Interaction picture in the frozen eigenframe (Magnus where it is ill-conditioned).
     Fast,
+    /// Fourth-order Magnus alone.
+    Magnus,
     /// Dop853.
     Reference,
 }
@@ -107,6 +109,7 @@ impl RunArgs {
         if let Some(integrator) = args.integrator {
             config.integrator = match integrator {
                 IntegratorArg::Fast => IntegratorKind::Fast,
+                IntegratorArg::Magnus => IntegratorKind::Magnus,
                 IntegratorArg::Reference => IntegratorKind::Reference,
             };
         }

@@ -662,7 +662,7 @@ fn growth_lines(
         .into_iter()
         .chain([
             Line {
-                label: "g(t), time domain (Magnus)".into(),
+                label: "g(t), time domain (fast integrator)".into(),
                 points: points_g,
                 color: BLUE,
                 stroke: Stroke::Solid,

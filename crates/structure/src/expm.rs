@@ -8,8 +8,11 @@
 //!
 //! The Magnus step calls this at every step on a 2n×2n matrix; nalgebra's `exp` does the same
 //! algorithm (with Higham's 2009 refinements) but allocates every intermediate, which at n = 6
-//! cost about as much as the arithmetic.
+//! cost about as much as the arithmetic. Up to [`PLAIN_LOOPS_UP_TO`] the products and the LU
+//! are plain loops; above it matrixmultiply's packed kernel and faer's blocked LU (see
+//! [`crate::dense`]).
 
+use crate::dense::{PLAIN_LOOPS_UP_TO, gemm};
 use nalgebra::{DMatrix, DVector};
 
 /// θₘ of Higham (2005), Table 2.3 (double precision), for m = 3, 5, 7, 9, 13.
@@ -71,6 +74,8 @@ pub struct Expm {
     v: DMatrix<f64>,
     work: DMatrix<f64>,
     pivots: Vec<usize>,
+    /// The LU factors of V − U above [`PLAIN_LOOPS_UP_TO`] (`work`, `pivots` below).
+    blocked_lu: Option<faer::linalg::solvers::PartialPivLu<f64>>,
     vector: DVector<f64>,
     propagator: DMatrix<f64>,
 }
@@ -88,6 +93,7 @@ impl Expm {
             v: zero(),
             work: zero(),
             pivots: vec![0; size],
+            blocked_lu: None,
             vector: DVector::zeros(size),
             propagator: zero(),
         }
@@ -126,17 +132,17 @@ impl Expm {
         // (V − U) X = V + U
         out.copy_from(&self.v);
         add_scaled(out, 1.0, &self.u);
-        let columns = out.ncols();
-        let size = out.nrows();
-        for j in 0..columns {
-            lu_solve(
-                &self.work,
-                &self.pivots,
-                &mut out.as_mut_slice()[j * size..(j + 1) * size],
-            );
+        let (rows, columns) = out.shape();
+        match &self.blocked_lu {
+            Some(lu) => solve_blocked(lu, out.as_mut_slice(), rows, columns),
+            None => {
+                for column in out.as_mut_slice().chunks_exact_mut(rows) {
+                    lu_solve(&self.work, &self.pivots, column);
+                }
+            }
         }
         for _ in 0..squarings {
-            gemm_small(&mut self.a2, 1.0, out, out, 0.0);
+            gemm(&mut self.a2, 1.0, out, out, 0.0);
             std::mem::swap(out, &mut self.a2);
         }
     }
@@ -169,7 +175,11 @@ impl Expm {
         out.copy_from(z);
         for _ in 0..(1 << squarings) {
             self.vector.gemv(1.0, &self.u, out, 0.0);
-            lu_solve(&self.work, &self.pivots, self.vector.as_mut_slice());
+            let size = self.vector.len();
+            match &self.blocked_lu {
+                Some(lu) => solve_blocked(lu, self.vector.as_mut_slice(), size, 1),
+                None => lu_solve(&self.work, &self.pivots, self.vector.as_mut_slice()),
+            }
             out.copy_from(&self.vector);
         }
     }
@@ -191,7 +201,7 @@ impl Expm {
             self.a.scale_mut(0.5f64.powi(squarings));
         }
         let b = pade_coefficients(m);
-        gemm_small(&mut self.a2, 1.0, &self.a, &self.a, 0.0);
+        gemm(&mut self.a2, 1.0, &self.a, &self.a, 0.0);
         // work = odd polynomial in A² (U = A·work), v = even polynomial.
         self.work.fill(0.0);
         self.v.fill(0.0);
@@ -200,8 +210,8 @@ impl Expm {
             self.v[(i, i)] = b[0];
         }
         if m == 13 {
-            gemm_small(&mut self.a4, 1.0, &self.a2, &self.a2, 0.0);
-            gemm_small(&mut self.a6, 1.0, &self.a4, &self.a2, 0.0);
+            gemm(&mut self.a4, 1.0, &self.a2, &self.a2, 0.0);
+            gemm(&mut self.a6, 1.0, &self.a4, &self.a2, 0.0);
             // U = A[A⁶(b₁₃A⁶ + b₁₁A⁴ + b₉A²) + b₇A⁶ + b₅A⁴ + b₃A² + b₁I]
             self.u.copy_from(&self.a6);
             self.u.scale_mut(b[13]);
@@ -210,7 +220,7 @@ impl Expm {
             add_scaled(&mut self.work, b[7], &self.a6);
             add_scaled(&mut self.work, b[5], &self.a4);
             add_scaled(&mut self.work, b[3], &self.a2);
-            gemm_small(&mut self.work, 1.0, &self.a6, &self.u, 1.0);
+            gemm(&mut self.work, 1.0, &self.a6, &self.u, 1.0);
             // V = A⁶(b₁₂A⁶ + b₁₀A⁴ + b₈A²) + b₆A⁶ + b₄A⁴ + b₂A² + b₀I
             self.u.copy_from(&self.a6);
             self.u.scale_mut(b[12]);
@@ -219,7 +229,7 @@ impl Expm {
             add_scaled(&mut self.v, b[6], &self.a6);
             add_scaled(&mut self.v, b[4], &self.a4);
             add_scaled(&mut self.v, b[2], &self.a2);
-            gemm_small(&mut self.v, 1.0, &self.a6, &self.u, 1.0);
+            gemm(&mut self.v, 1.0, &self.a6, &self.u, 1.0);
         } else {
             // Powers A², A⁴, … in turn: work = Σ b₂ₖ₊₁A²ᵏ, v = Σ b₂ₖA²ᵏ.
             self.a4.copy_from(&self.a2);
@@ -227,46 +237,30 @@ impl Expm {
                 add_scaled(&mut self.work, b[2 * k + 1], &self.a4);
                 add_scaled(&mut self.v, b[2 * k], &self.a4);
                 if k < m / 2 {
-                    gemm_small(&mut self.a6, 1.0, &self.a4, &self.a2, 0.0);
+                    gemm(&mut self.a6, 1.0, &self.a4, &self.a2, 0.0);
                     std::mem::swap(&mut self.a4, &mut self.a6);
                 }
             }
         }
-        gemm_small(&mut self.u, 1.0, &self.a, &self.work, 0.0);
+        gemm(&mut self.u, 1.0, &self.a, &self.work, 0.0);
         self.work.copy_from(&self.v);
         add_scaled(&mut self.work, -1.0, &self.u);
-        lu_in_place(&mut self.work, &mut self.pivots).then_some(squarings)
-    }
-}
-
-/// out ← α·a·b + β·out for small column-major matrices: plain loops, contiguous in the inner
-/// one, no packing buffers (matrixmultiply's set-up costs more than a 12×12 product).
-pub fn gemm_small(
-    out: &mut DMatrix<f64>,
-    alpha: f64,
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    beta: f64,
-) {
-    let (m, k) = a.shape();
-    let n = b.ncols();
-    assert!(
-        b.nrows() == k && out.shape() == (m, n),
-        "gemm_small: shapes"
-    );
-    let (a, b) = (a.as_slice(), b.as_slice());
-    for (j, column) in out.as_mut_slice().chunks_exact_mut(m).enumerate() {
-        if beta == 0.0 {
-            column.fill(0.0);
-        } else if beta != 1.0 {
-            column.iter_mut().for_each(|x| *x *= beta);
+        if n <= PLAIN_LOOPS_UP_TO {
+            self.blocked_lu = None;
+            return lu_in_place(&mut self.work, &mut self.pivots).then_some(squarings);
         }
-        for p in 0..k {
-            let scale = alpha * b[j * k + p];
-            for (o, x) in column.iter_mut().zip(&a[p * m..(p + 1) * m]) {
-                *o += scale * x;
-            }
-        }
+        let lu = faer::linalg::solvers::PartialPivLu::new(faer::MatRef::from_column_major_slice(
+            self.work.as_slice(),
+            n,
+            n,
+        ));
+        let u = lu.U();
+        let regular = (0..n).all(|i| {
+            let pivot = u[(i, i)];
+            pivot != 0.0 && pivot.is_finite()
+        });
+        self.blocked_lu = Some(lu);
+        regular.then_some(squarings)
     }
 }
 
@@ -298,6 +292,20 @@ fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
         }
     }
     true
+}
+
+/// The `columns` columns of `x` (column-major, `rows` each) ← (LU)⁻¹ P x, with faer's factors.
+fn solve_blocked(
+    lu: &faer::linalg::solvers::PartialPivLu<f64>,
+    x: &mut [f64],
+    rows: usize,
+    columns: usize,
+) {
+    use faer::linalg::solvers::SolveCore;
+    lu.solve_in_place_with_conj(
+        faer::Conj::No,
+        faer::MatMut::from_column_major_slice_mut(x, rows, columns),
+    );
 }
 
 /// x ← (LU)⁻¹ P x with the factors of [`lu_in_place`].
@@ -375,24 +383,27 @@ mod tests {
         }
     }
 
-    /// Random non-normal 12×12 matrices of 1-norm 1e-3 … 40 against nalgebra's `exp` (Higham
-    /// 2009, an independent implementation): agreement to 1e-12 relative.
+    /// Random non-normal 12×12 (plain loops) and 40×40 (blocked kernels, [`crate::dense`])
+    /// matrices of 1-norm 1e-3 … 40 against nalgebra's `exp` (Higham 2009, an independent
+    /// implementation): agreement to 1e-12 relative.
     #[test]
     fn agrees_with_nalgebra() {
         let mut uniform = crate::test_support::uniform(0x2545_f491_4f6c_dd1du64);
-        let mut expm = Expm::new(12);
-        let mut out = DMatrix::zeros(12, 12);
-        for target in [1e-3, 1e-2, 0.2, 0.9, 2.0, 5.0, 12.0, 40.0] {
-            let mut a = DMatrix::from_fn(12, 12, |_, _| uniform());
-            a *= target / one_norm(&a);
-            expm.exp_into(&a, &mut out).expect("finite");
-            let reference = a.clone().exp();
-            let scale = reference.amax();
-            assert!(
-                (&out - &reference).amax() <= 1e-12 * scale,
-                "norm {target}: {:e}",
-                (&out - &reference).amax() / scale
-            );
+        for size in [12, 40] {
+            let mut expm = Expm::new(size);
+            let mut out = DMatrix::zeros(size, size);
+            for target in [1e-3, 1e-2, 0.2, 0.9, 2.0, 5.0, 12.0, 40.0] {
+                let mut a = DMatrix::from_fn(size, size, |_, _| uniform());
+                a *= target / one_norm(&a);
+                expm.exp_into(&a, &mut out).expect("finite");
+                let reference = a.clone().exp();
+                let scale = reference.amax();
+                assert!(
+                    (&out - &reference).amax() <= 1e-12 * scale,
+                    "{size}×{size}, norm {target}: {:e}",
+                    (&out - &reference).amax() / scale
+                );
+            }
         }
     }
 
@@ -439,16 +450,6 @@ mod tests {
                 (&applied - &expected).amax() / scale
             );
         }
-    }
-
-    #[test]
-    fn gemm_small_equals_nalgebra() {
-        let a = DMatrix::from_fn(5, 3, |i, j| (i * 3 + j) as f64 - 4.0);
-        let b = DMatrix::from_fn(3, 4, |i, j| 1.0 / (1.0 + i as f64 + j as f64));
-        let mut out = DMatrix::from_element(5, 4, 2.0);
-        gemm_small(&mut out, 1.5, &a, &b, 0.5);
-        let expected = &a * &b * 1.5 + DMatrix::from_element(5, 4, 1.0);
-        assert!((&out - &expected).amax() < 1e-14);
     }
 
     #[test]

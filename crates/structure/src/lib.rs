@@ -23,6 +23,7 @@
 
 pub mod assembly;
 pub mod basis;
+pub mod dense;
 pub mod eigen;
 pub mod error;
 pub mod expm;

@@ -7,9 +7,13 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorKind {
-    /// Fourth-order Magnus with exact exponentials.
+    /// The interaction picture in the frozen eigenframe, Magnus where the frame is
+    /// ill-conditioned: steps set by how fast A_z changes, not by the highest frequency.
     #[default]
     Fast,
+    /// Fourth-order Magnus with Padé exponentials alone (the fast integrator before the
+    /// eigenframe, and its fallback): its step shrinks with the highest modal frequency.
+    Magnus,
     /// Dop853 at tight tolerances.
     Reference,
 }

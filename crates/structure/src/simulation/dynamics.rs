@@ -2,6 +2,7 @@
 //! (docs/model.md §5), through the flight state, the load and the assembly of M, C, K.
 
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
+use crate::dense::solve_spd_in_place;
 use crate::error::StructureError;
 use crate::fault::{FaultKind, InjectedFault};
 use nalgebra::{DMatrix, DVector};
@@ -78,18 +79,6 @@ impl<'a> Dynamics<'a> {
             self.matrices.stiffness[(n - 1, n - 1)] = f64::NAN;
         }
         self.check_finite(t)?;
-        let chol =
-            self.matrices
-                .mass
-                .clone()
-                .cholesky()
-                .ok_or_else(|| StructureError::Numerical {
-                    t_s: t,
-                    message: format!(
-                        "mass matrix not positive definite (Mach {:.3}, fuel {:?} kg/m)",
-                        f.mach, f.fuel_kg_m
-                    ),
-                })?;
         // M⁻¹[K C] in one solve, in place.
         self.solved
             .view_mut((0, 0), (n, n))
@@ -97,7 +86,15 @@ impl<'a> Dynamics<'a> {
         self.solved
             .view_mut((0, n), (n, n))
             .copy_from(&self.matrices.damping);
-        chol.solve_mut(&mut self.solved);
+        if !solve_spd_in_place(&self.matrices.mass, &mut self.solved) {
+            return Err(StructureError::Numerical {
+                t_s: t,
+                message: format!(
+                    "mass matrix not positive definite (Mach {:.3}, fuel {:?} kg/m)",
+                    f.mach, f.fuel_kg_m
+                ),
+            });
+        }
         a.fill(0.0);
         for j in 0..n {
             a[(j, n + j)] = self.omega0[j];

@@ -1,8 +1,10 @@
-//! The fast integrator: fourth-order Magnus with exact exponentials (docs/model.md §5).
+//! Fourth-order Magnus with exact exponentials (docs/model.md §5): the `magnus` integrator,
+//! and the fast integrator's fallback where the eigenframe is ill-conditioned.
 //!
 //! Two Gauss points c₁,₂ = ½ ∓ √3/6, Ω = (h/2)(A₁ + A₂) + (√3/12)h²[A₂, A₁], z ← exp(Ω)z. The
-//! exponential is exact for a frozen A, so the step is limited by how fast A changes, not by
-//! the highest modal frequency. Local error estimate: the commutator term is the difference to
+//! exponential is exact for a frozen A, but the neglected terms of the expansion carry powers
+//! of h‖A‖ (pre-asymptotic beyond ω_max·h ≈ 3), so the step shrinks as the highest modal
+//! frequency grows (docs/convergence.md). Local error estimate: the commutator term is the difference to
 //! the second-order Magnus method on the same points, e ≈ ‖(√3/12)h²[A₂, A₁]z‖; each output
 //! interval is cut into k equal steps with k doubled while e > tolerance (k halves again when
 //! e < tolerance/64).
@@ -10,8 +12,9 @@
 use super::dynamics::{Dynamics, state_component_label};
 use super::response::{Response, StepCounts};
 use super::worst_case::{Propagator, normalise};
+use crate::dense::gemm;
 use crate::error::StructureError;
-use crate::expm::{Expm, gemm_small};
+use crate::expm::Expm;
 use nalgebra::{DMatrix, DVector};
 
 /// The fast integrator's state between output intervals: steps per interval, tolerance, and the
@@ -77,8 +80,8 @@ fn magnus_step(
     dynamics.state_matrix(t + (0.5 - c) * h, &mut work.a1)?;
     dynamics.state_matrix(t + (0.5 + c) * h, &mut work.a2)?;
     let scale = 3f64.sqrt() / 12.0 * h * h;
-    gemm_small(&mut work.commutator, scale, &work.a2, &work.a1, 0.0);
-    gemm_small(&mut work.commutator, -scale, &work.a1, &work.a2, 1.0);
+    gemm(&mut work.commutator, scale, &work.a2, &work.a1, 0.0);
+    gemm(&mut work.commutator, -scale, &work.a1, &work.a2, 1.0);
     work.error.gemv(1.0, &work.commutator, &work.z, 0.0);
     let step = StepError {
         error: work.error.norm(),
@@ -168,7 +171,7 @@ impl Magnus {
                 work.z.unscale_mut(norm);
                 log_growth += norm.ln();
                 if propagate {
-                    gemm_small(
+                    gemm(
                         &mut work.phi_next,
                         1.0,
                         &work.step_propagator,

@@ -22,6 +22,7 @@
 pub(crate) mod config;
 mod dop853;
 mod dynamics;
+mod eigen_frame;
 mod events;
 mod magnus;
 pub mod observer;

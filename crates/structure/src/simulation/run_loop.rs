@@ -4,6 +4,7 @@
 
 use super::dop853::Dop853;
 use super::dynamics::Dynamics;
+use super::eigen_frame::EigenFrame;
 use super::events::EventDetector;
 use super::magnus::Magnus;
 use super::observer::{FlightObserver, ModesSample, ResponseSample};
@@ -168,14 +169,16 @@ impl RunLoop<'_> {
 /// The two integrators behind one call (one value a run: the size difference does not matter).
 #[allow(clippy::large_enum_variant)]
 pub(super) enum Integrator {
-    Fast(Magnus),
+    Fast(EigenFrame),
+    Magnus(Magnus),
     Reference(Dop853),
 }
 
 impl Integrator {
     pub(super) fn new(config: &AnalysisConfig, state_size: usize) -> Self {
         match config.integrator {
-            IntegratorKind::Fast => Self::Fast(Magnus::new(state_size, config.fast_tolerance)),
+            IntegratorKind::Fast => Self::Fast(EigenFrame::new(state_size, config.fast_tolerance)),
+            IntegratorKind::Magnus => Self::Magnus(Magnus::new(state_size, config.fast_tolerance)),
             IntegratorKind::Reference => Self::Reference(Dop853::new(
                 config.reference_rtol,
                 config.reference_atol,
@@ -195,7 +198,8 @@ impl Integrator {
         steps: &mut StepCounts,
     ) -> Result<(), StructureError> {
         match self {
-            Self::Fast(magnus) => magnus.advance(dynamics, a, b, response, propagator, steps),
+            Self::Fast(frame) => frame.advance(dynamics, a, b, response, propagator, steps),
+            Self::Magnus(magnus) => magnus.advance(dynamics, a, b, response, propagator, steps),
             Self::Reference(dop853) => dop853.advance(dynamics, a, b, response, propagator, steps),
         }
     }
