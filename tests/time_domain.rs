@@ -409,20 +409,22 @@ fn magnus_is_fourth_order() {
 /// 4.8e-11 (ratios 10.4, 9.7: third order, the frame's commutator term of size h⁴‖Ȧ‖²
 /// left out; Magnus at 0.625 ms: 1.7e-6); at 10 modes 2.0e-8, 4.3e-9, 8.0e-10 (ratios 4.7,
 /// 5.4: second order where the frame's generator oscillates within a step, at errors that
-/// stay below 1e-7). Required: at both n an observed order of at least 1.8 (and at most 4.3),
-/// every error below 1e-7, and at 10 modes and h = 0.625 ms Magnus at least 100× worse.
+/// stay below 1e-7). Without the curvature term D₂ the 3-mode errors are 4.3e-8, 1.2e-8,
+/// 3.0e-9 (order 1.8, 2.0). Required: an observed order in [2.8, 4.3] and errors below 1e-8
+/// at 3 modes, an order in [1.8, 4.3] and errors below 1e-7 at 10, and at 10 modes and
+/// h = 0.625 ms Magnus at least 100× worse.
 #[test]
 fn fast_integrator_error_does_not_grow_with_frequency() {
-    for modes in [3, 10] {
+    for (modes, lowest_order, largest_error) in [(3, 2.8, 1e-8), (10, 1.8, 1e-7)] {
         let (errors, table) = fixed_step_errors(IntegratorKind::Fast, modes);
         for w in errors.windows(2) {
             let order = (w[0] / w[1]).log2();
             assert!(
-                (1.8..=4.3).contains(&order),
+                (lowest_order..=4.3).contains(&order),
                 "observed order {order:.2}\n{table}"
             );
         }
-        assert!(errors.iter().all(|&e| e < 1e-7), "{table}");
+        assert!(errors.iter().all(|&e| e < largest_error), "{table}");
         if modes == 10 {
             let exact = end_state(IntegratorKind::Magnus, modes, 51200.0);
             let magnus = relative_error(&end_state(IntegratorKind::Magnus, modes, 1600.0), &exact);
