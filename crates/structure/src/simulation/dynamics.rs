@@ -139,6 +139,23 @@ impl<'a> Dynamics<'a> {
         Ok(())
     }
 
+    /// ‖`z`‖ of a fast step's new state at `t` when it is finite and positive; otherwise the
+    /// error, naming the first non-finite component of z.
+    pub(super) fn checked_norm(&self, z: &DVector<f64>, t: f64) -> Result<f64, StructureError> {
+        let norm = z.norm();
+        if norm.is_finite() && norm > 0.0 {
+            return Ok(norm);
+        }
+        let component = z.iter().position(|x| !x.is_finite()).unwrap_or(0);
+        Err(StructureError::Numerical {
+            t_s: t,
+            message: format!(
+                "fast integrator: state norm became {norm} (first bad entry: {})",
+                state_component_label(component, self.omega0.len(), self.rigid)
+            ),
+        })
+    }
+
     /// `e` with the flight state at its time attached (when that state can be computed).
     pub(super) fn with_flight_state(&mut self, e: StructureError) -> StructureError {
         let StructureError::Numerical { t_s, .. } = e else {

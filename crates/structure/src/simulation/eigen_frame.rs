@@ -20,7 +20,7 @@
 //! interval do not meet the tolerance, the interval is integrated by fourth-order Magnus with
 //! Padé exponentials instead ([`super::magnus`]).
 
-use super::dynamics::{Dynamics, state_component_label};
+use super::dynamics::Dynamics;
 use super::magnus::Magnus;
 use super::response::{Response, StepCounts};
 use super::worst_case::{Propagator, normalise};
@@ -166,17 +166,7 @@ impl EigenFrame {
         for (i, step) in self.steps.iter().take(k as usize).enumerate() {
             let t = a + i as f64 * (b - a) / k as f64;
             self.z_next.gemv(1.0, step, &response.z, 0.0);
-            let norm = self.z_next.norm();
-            if !(norm.is_finite() && norm > 0.0) {
-                let component = self.z_next.iter().position(|x| !x.is_finite()).unwrap_or(0);
-                return Err(StructureError::Numerical {
-                    t_s: t,
-                    message: format!(
-                        "fast integrator: state norm became {norm} (first bad entry: {})",
-                        state_component_label(component, dynamics.omega0.len(), dynamics.rigid)
-                    ),
-                });
-            }
+            let norm = dynamics.checked_norm(&self.z_next, t)?;
             response.z.copy_from(&self.z_next);
             response.z.unscale_mut(norm);
             response.log_growth += norm.ln();

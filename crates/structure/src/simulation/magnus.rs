@@ -156,17 +156,7 @@ impl Magnus {
                     rejected = Some((t, step.error, step.worst_component));
                     break;
                 }
-                let norm = work.z_next.norm();
-                if !(norm.is_finite() && norm > 0.0) {
-                    let component = work.z_next.iter().position(|x| !x.is_finite()).unwrap_or(0);
-                    return Err(StructureError::Numerical {
-                        t_s: t,
-                        message: format!(
-                            "fast integrator: state norm became {norm} (first bad entry: {})",
-                            state_component_label(component, dynamics.omega0.len(), dynamics.rigid)
-                        ),
-                    });
-                }
+                let norm = dynamics.checked_norm(&work.z_next, t)?;
                 work.z.copy_from(&work.z_next);
                 work.z.unscale_mut(norm);
                 log_growth += norm.ln();
