@@ -1,6 +1,6 @@
-//! Dense kernels chosen by size: plain loops up to [`PLAIN_LOOPS_UP_TO`], where the packed and
-//! blocked kernels' set-up costs more than the arithmetic; matrixmultiply's packed product and
-//! faer's blocked factorisations above. The boost's exponential (`examples/cost_breakdown.rs`,
+//! Dense kernels chosen by size (product, SPD solve, LU): plain loops up to
+//! [`PLAIN_LOOPS_UP_TO`], where the packed and blocked kernels' set-up costs more than the
+//! arithmetic; matrixmultiply's packed product and faer's blocked factorisations above. The boost's exponential (`examples/cost_breakdown.rs`,
 //! this 2-core machine): 40×40 65 µs against 249 µs with loops only, 80×80 370 µs against
 //! 1786 µs. Above the threshold results differ from the loops' by rounding only.
 
@@ -62,6 +62,114 @@ pub fn solve_spd_in_place(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> bool {
         faer::MatMut::from_column_major_slice_mut(rhs.as_mut_slice(), n, columns),
     );
     true
+}
+
+/// The LU factors of a square matrix with partial pivoting, for repeated solves: plain loops
+/// in reused buffers up to [`PLAIN_LOOPS_UP_TO`], faer's blocked factorisation above.
+pub struct Lu {
+    factors: DMatrix<f64>,
+    pivots: Vec<usize>,
+    blocked: Option<faer::linalg::solvers::PartialPivLu<f64>>,
+}
+
+impl Lu {
+    /// Buffers for `size`×`size` matrices.
+    pub fn new(size: usize) -> Self {
+        Self {
+            factors: DMatrix::zeros(size, size),
+            pivots: vec![0; size],
+            blocked: None,
+        }
+    }
+
+    /// Factor `a`; false when a pivot is zero or not finite (singular or non-finite `a`).
+    pub fn factor(&mut self, a: &DMatrix<f64>) -> bool {
+        let n = a.nrows();
+        if n <= PLAIN_LOOPS_UP_TO {
+            self.blocked = None;
+            self.factors.copy_from(a);
+            return lu_in_place(&mut self.factors, &mut self.pivots);
+        }
+        let lu = faer::linalg::solvers::PartialPivLu::new(faer::MatRef::from_column_major_slice(
+            a.as_slice(),
+            n,
+            n,
+        ));
+        let u = lu.U();
+        let regular = (0..n).all(|i| u[(i, i)] != 0.0 && u[(i, i)].is_finite());
+        self.blocked = Some(lu);
+        regular
+    }
+
+    /// The `columns` columns of `x` (column-major) ← A⁻¹x, with the factors of [`Self::factor`].
+    pub fn solve(&self, x: &mut [f64], columns: usize) {
+        let rows = self.pivots.len();
+        match &self.blocked {
+            Some(lu) => {
+                use faer::linalg::solvers::SolveCore;
+                lu.solve_in_place_with_conj(
+                    faer::Conj::No,
+                    faer::MatMut::from_column_major_slice_mut(x, rows, columns),
+                );
+            }
+            None => {
+                for column in x.chunks_exact_mut(rows) {
+                    lu_solve(&self.factors, &self.pivots, column);
+                }
+            }
+        }
+    }
+}
+
+/// LU factorisation with partial pivoting in place (L unit lower, U upper); false if singular.
+fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
+    let n = a.nrows();
+    for k in 0..n {
+        let (p, largest) = (k..n)
+            .map(|i| (i, a[(i, k)].abs()))
+            .fold((k, -1.0), |best, x| if x.1 > best.1 { x } else { best });
+        if largest == 0.0 || !largest.is_finite() {
+            return false;
+        }
+        pivots[k] = p;
+        if p != k {
+            a.swap_rows(p, k);
+        }
+        let pivot = a[(k, k)];
+        for i in k + 1..n {
+            a[(i, k)] /= pivot;
+        }
+        for j in k + 1..n {
+            let factor = a[(k, j)];
+            if factor != 0.0 {
+                for i in k + 1..n {
+                    a[(i, j)] -= a[(i, k)] * factor;
+                }
+            }
+        }
+    }
+    true
+}
+
+/// x ← (LU)⁻¹ P x with the factors of [`lu_in_place`].
+fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], x: &mut [f64]) {
+    let n = lu.nrows();
+    for (k, &p) in pivots.iter().enumerate() {
+        x.swap(k, p);
+    }
+    for j in 0..n {
+        let xj = x[j];
+        for i in j + 1..n {
+            x[i] -= lu[(i, j)] * xj;
+        }
+    }
+    for j in (0..n).rev() {
+        x[j] /= lu[(j, j)];
+        let xj = x[j];
+        for i in 0..j {
+            x[i] -= lu[(i, j)] * xj;
+        }
+    }
 }
 
 #[cfg(test)]

@@ -8,11 +8,11 @@
 //!
 //! The Magnus step calls this at every step on a 2n×2n matrix; nalgebra's `exp` does the same
 //! algorithm (with Higham's 2009 refinements) but allocates every intermediate, which at n = 6
-//! cost about as much as the arithmetic. Up to [`PLAIN_LOOPS_UP_TO`] the products and the LU
-//! are plain loops; above it matrixmultiply's packed kernel and faer's blocked LU (see
+//! cost about as much as the arithmetic. Up to [`crate::dense::PLAIN_LOOPS_UP_TO`] the products and the
+//! LU are plain loops; above it matrixmultiply's packed kernel and faer's blocked LU (see
 //! [`crate::dense`]).
 
-use crate::dense::{PLAIN_LOOPS_UP_TO, gemm};
+use crate::dense::{Lu, gemm};
 use nalgebra::{DMatrix, DVector};
 
 /// θₘ of Higham (2005), Table 2.3 (double precision), for m = 3, 5, 7, 9, 13.
@@ -73,9 +73,8 @@ pub struct Expm {
     u: DMatrix<f64>,
     v: DMatrix<f64>,
     work: DMatrix<f64>,
-    pivots: Vec<usize>,
-    /// The LU factors of V − U above [`PLAIN_LOOPS_UP_TO`] (`work`, `pivots` below).
-    blocked_lu: Option<faer::linalg::solvers::PartialPivLu<f64>>,
+    /// The LU factors of V − U.
+    denominator: Lu,
     vector: DVector<f64>,
     propagator: DMatrix<f64>,
 }
@@ -92,8 +91,7 @@ impl Expm {
             u: zero(),
             v: zero(),
             work: zero(),
-            pivots: vec![0; size],
-            blocked_lu: None,
+            denominator: Lu::new(size),
             vector: DVector::zeros(size),
             propagator: zero(),
         }
@@ -132,15 +130,8 @@ impl Expm {
         // (V − U) X = V + U
         out.copy_from(&self.v);
         add_scaled(out, 1.0, &self.u);
-        let (rows, columns) = out.shape();
-        match &self.blocked_lu {
-            Some(lu) => solve_blocked(lu, out.as_mut_slice(), rows, columns),
-            None => {
-                for column in out.as_mut_slice().chunks_exact_mut(rows) {
-                    lu_solve(&self.work, &self.pivots, column);
-                }
-            }
-        }
+        let columns = out.ncols();
+        self.denominator.solve(out.as_mut_slice(), columns);
         for _ in 0..squarings {
             gemm(&mut self.a2, 1.0, out, out, 0.0);
             std::mem::swap(out, &mut self.a2);
@@ -170,22 +161,18 @@ impl Expm {
 
     /// r(A/2ˢ)^(2ˢ)·z into `out` by 2ˢ products and solves (overwrites `u` with V + U).
     fn apply_after_pade(&mut self, squarings: i32, z: &DVector<f64>, out: &mut DVector<f64>) {
-        // u ← V + U (the numerator); work holds the LU factors of V − U.
+        // u ← V + U (the numerator); `denominator` holds the LU factors of V − U.
         add_scaled(&mut self.u, 1.0, &self.v);
         out.copy_from(z);
         for _ in 0..(1 << squarings) {
             self.vector.gemv(1.0, &self.u, out, 0.0);
-            let size = self.vector.len();
-            match &self.blocked_lu {
-                Some(lu) => solve_blocked(lu, self.vector.as_mut_slice(), size, 1),
-                None => lu_solve(&self.work, &self.pivots, self.vector.as_mut_slice()),
-            }
+            self.denominator.solve(self.vector.as_mut_slice(), 1);
             out.copy_from(&self.vector);
         }
     }
 
     /// Scales `a` by 2⁻ˢ, forms Uₘ and Vₘ (in `u`, `v`) and the LU factors of V − U (in
-    /// `work`, `pivots`); returns s. None for non-finite input or a singular V − U.
+    /// `denominator`); returns s. None for non-finite input or a singular V − U.
     fn pade(&mut self, a: &DMatrix<f64>) -> Option<i32> {
         let n = a.nrows();
         if a.iter().any(|x| !x.is_finite()) {
@@ -245,87 +232,7 @@ impl Expm {
         gemm(&mut self.u, 1.0, &self.a, &self.work, 0.0);
         self.work.copy_from(&self.v);
         add_scaled(&mut self.work, -1.0, &self.u);
-        if n <= PLAIN_LOOPS_UP_TO {
-            self.blocked_lu = None;
-            return lu_in_place(&mut self.work, &mut self.pivots).then_some(squarings);
-        }
-        let lu = faer::linalg::solvers::PartialPivLu::new(faer::MatRef::from_column_major_slice(
-            self.work.as_slice(),
-            n,
-            n,
-        ));
-        let u = lu.U();
-        let regular = (0..n).all(|i| {
-            let pivot = u[(i, i)];
-            pivot != 0.0 && pivot.is_finite()
-        });
-        self.blocked_lu = Some(lu);
-        regular.then_some(squarings)
-    }
-}
-
-/// LU factorisation with partial pivoting in place (L unit lower, U upper); false if singular.
-fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
-    let n = a.nrows();
-    for k in 0..n {
-        let (p, largest) = (k..n)
-            .map(|i| (i, a[(i, k)].abs()))
-            .fold((k, -1.0), |best, x| if x.1 > best.1 { x } else { best });
-        if largest == 0.0 || !largest.is_finite() {
-            return false;
-        }
-        pivots[k] = p;
-        if p != k {
-            a.swap_rows(p, k);
-        }
-        let pivot = a[(k, k)];
-        for i in k + 1..n {
-            a[(i, k)] /= pivot;
-        }
-        for j in k + 1..n {
-            let factor = a[(k, j)];
-            if factor != 0.0 {
-                for i in k + 1..n {
-                    a[(i, j)] -= a[(i, k)] * factor;
-                }
-            }
-        }
-    }
-    true
-}
-
-/// The `columns` columns of `x` (column-major, `rows` each) ← (LU)⁻¹ P x, with faer's factors.
-fn solve_blocked(
-    lu: &faer::linalg::solvers::PartialPivLu<f64>,
-    x: &mut [f64],
-    rows: usize,
-    columns: usize,
-) {
-    use faer::linalg::solvers::SolveCore;
-    lu.solve_in_place_with_conj(
-        faer::Conj::No,
-        faer::MatMut::from_column_major_slice_mut(x, rows, columns),
-    );
-}
-
-/// x ← (LU)⁻¹ P x with the factors of [`lu_in_place`].
-fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], x: &mut [f64]) {
-    let n = lu.nrows();
-    for (k, &p) in pivots.iter().enumerate() {
-        x.swap(k, p);
-    }
-    for j in 0..n {
-        let xj = x[j];
-        for i in j + 1..n {
-            x[i] -= lu[(i, j)] * xj;
-        }
-    }
-    for j in (0..n).rev() {
-        x[j] /= lu[(j, j)];
-        let xj = x[j];
-        for i in 0..j {
-            x[i] -= lu[(i, j)] * xj;
-        }
+        self.denominator.factor(&self.work).then_some(squarings)
     }
 }
 

@@ -67,6 +67,18 @@ struct Frame {
     omega: DMatrix<C64>,
     exp: DMatrix<C64>,
     work: DMatrix<C64>,
+    /// e^{λh/2} of each eigenvalue.
+    half: Vec<C64>,
+}
+
+/// What an attempt at an output interval gave.
+enum Interval {
+    /// Every step met the tolerance; the largest estimate.
+    Ready { worst: f64 },
+    /// Some step's estimate exceeded the tolerance: cut the steps.
+    Rejected,
+    /// Some step's frame does not serve: use Magnus.
+    IllConditioned,
 }
 
 /// What one step's frame gave.
@@ -102,67 +114,48 @@ impl EigenFrame {
                 omega: complex(),
                 exp: complex(),
                 work: complex(),
+                half: Vec::with_capacity(size),
             },
             magnus: Magnus::new(size, tolerance),
         }
     }
 
     /// Integrate `response` (and Φ, when given) over [a, b]: k eigenframe steps, refined while
-    /// an estimate exceeds the tolerance, or Magnus where the frame is ill-conditioned.
+    /// an estimate exceeds the tolerance, or Magnus where the frame does not serve.
     pub(super) fn advance(
         &mut self,
         dynamics: &mut Dynamics<'_>,
         a: f64,
         b: f64,
         response: &mut Response,
-        propagator: Option<&mut Propagator>,
+        mut propagator: Option<&mut Propagator>,
         counts: &mut StepCounts,
     ) -> Result<(), StructureError> {
-        let mut worst: f64;
-        loop {
+        let worst = loop {
             let k = self.substeps;
-            let h = (b - a) / k as f64;
-            if self.steps.len() < k as usize {
-                let size = self.a_mid.nrows();
-                self.steps.resize(k as usize, DMatrix::zeros(size, size));
-            }
-            worst = 0.0;
-            let mut rejected = false;
-            for i in 0..k {
-                let s0 = a + i as f64 * h;
-                let s1 = if i + 1 == k { b } else { s0 + h };
-                match self.step_matrix(dynamics, s0, s1, i as usize)? {
-                    FrameStep::IllConditioned => {
-                        self.a_end_time = None;
-                        return self
-                            .magnus
-                            .advance(dynamics, a, b, response, propagator, counts);
-                    }
-                    FrameStep::Ready(error) if error > self.tolerance => {
-                        rejected = true;
-                        break;
-                    }
-                    FrameStep::Ready(error) => worst = worst.max(error),
+            match self.prepare(dynamics, a, b)? {
+                Interval::Ready { worst } => break worst,
+                Interval::Rejected if k < MAX_SUBSTEPS => {
+                    self.substeps = 2 * k;
+                    counts.redone += k;
+                }
+                Interval::Rejected => {
+                    // The frame does not converge here: Magnus takes the interval (and names
+                    // the state component if it cannot either).
+                    self.substeps = 1;
+                    counts.redone += k;
+                    return self
+                        .magnus
+                        .advance(dynamics, a, b, response, propagator, counts);
+                }
+                Interval::IllConditioned => {
+                    return self
+                        .magnus
+                        .advance(dynamics, a, b, response, propagator, counts);
                 }
             }
-            if !rejected {
-                break;
-            }
-            if k >= MAX_SUBSTEPS {
-                // The frame does not converge here: Magnus takes the interval (and names the
-                // state component if it cannot either).
-                self.substeps = 1;
-                self.a_end_time = None;
-                counts.redone += k;
-                return self
-                    .magnus
-                    .advance(dynamics, a, b, response, propagator, counts);
-            }
-            self.substeps = 2 * k;
-            counts.redone += k;
-        }
+        };
         let k = self.substeps;
-        let mut propagator = propagator;
         for (i, step) in self.steps.iter().take(k as usize).enumerate() {
             let t = a + i as f64 * (b - a) / k as f64;
             self.z_next.gemv(1.0, step, &response.z, 0.0);
@@ -183,6 +176,34 @@ impl EigenFrame {
         Ok(())
     }
 
+    /// The step matrices of [a, b] cut into `substeps` equal steps, into `steps`.
+    fn prepare(
+        &mut self,
+        dynamics: &mut Dynamics<'_>,
+        a: f64,
+        b: f64,
+    ) -> Result<Interval, StructureError> {
+        let k = self.substeps as usize;
+        if self.steps.len() < k {
+            let size = self.a_mid.nrows();
+            self.steps.resize(k, DMatrix::zeros(size, size));
+        }
+        let h = (b - a) / k as f64;
+        let mut worst: f64 = 0.0;
+        for i in 0..k {
+            let s0 = a + i as f64 * h;
+            let s1 = if i + 1 == k { b } else { s0 + h };
+            match self.step_matrix(dynamics, s0, s1, i)? {
+                FrameStep::IllConditioned => return Ok(Interval::IllConditioned),
+                FrameStep::Ready(error) if error > self.tolerance => {
+                    return Ok(Interval::Rejected);
+                }
+                FrameStep::Ready(error) => worst = worst.max(error),
+            }
+        }
+        Ok(Interval::Ready { worst })
+    }
+
     /// S of the step [s0, s1] into `steps[slot]`, with its error estimate.
     fn step_matrix(
         &mut self,
@@ -192,7 +213,7 @@ impl EigenFrame {
         slot: usize,
     ) -> Result<FrameStep, StructureError> {
         let (h, c) = (s1 - s0, 0.5 * (s0 + s1));
-        if self.a_end_time == Some(s0) {
+        if self.a_end_time.take() == Some(s0) {
             std::mem::swap(&mut self.a_start, &mut self.a_end);
         } else {
             dynamics.state_matrix(s0, &mut self.a_start)?;
@@ -230,10 +251,11 @@ impl EigenFrame {
         product(&mut f.b2, &f.v_inverse, &f.product);
         // Ω̃ᵢⱼ with e^{xλ} (x = h/2) taken once per eigenvalue.
         let x = 0.5 * h;
-        let half: Vec<C64> = lambda.iter().map(|l| (l * x).exp()).collect();
+        f.half.clear();
+        f.half.extend(lambda.iter().map(|l| (l * x).exp()));
         for j in 0..size {
             for i in 0..size {
-                let (w1, w2) = filon(lambda[j] - lambda[i], x, half[j] / half[i]);
+                let (w1, w2) = filon(lambda[j] - lambda[i], x, f.half[j] / f.half[i]);
                 f.omega[(i, j)] = f.b1[(i, j)] * w1 + f.b2[(i, j)] * w2;
             }
         }
@@ -245,7 +267,7 @@ impl EigenFrame {
         taylor_exp(f, generator);
         for j in 0..size {
             for i in 0..size {
-                f.exp[(i, j)] *= half[i] * half[j];
+                f.exp[(i, j)] *= f.half[i] * f.half[j];
             }
         }
         product(&mut f.work, &f.v, &f.exp);
