@@ -7,6 +7,7 @@
 pub mod commands;
 pub mod exit;
 pub mod figures;
+pub mod study;
 
 /// Scenario files (the `scenario` crate).
 pub use scenario;

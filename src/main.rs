@@ -24,6 +24,8 @@ enum Command {
     Flight(commands::FlightArgs),
     /// Run a scenario in the time domain and write the summary (and recordings).
     Run(commands::RunArgs),
+    /// Run many scenarios: a grid or a sample of a base scenario's keys, into one table.
+    Study(hyperbeam::study::StudyArgs),
     /// Recompute the paper's figures (PNG, SVG) and the validation page.
     Figures(hyperbeam::figures::FiguresArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
@@ -46,6 +48,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => args.run(),
         Command::Flight(args) => args.run(),
         Command::Run(args) => args.run(),
+        Command::Study(args) => args.run(),
         Command::Figures(args) => hyperbeam::figures::figures_command(&args),
         Command::Completions { shell } => completions(shell),
         Command::Man { out } => man_pages(out.as_deref()),

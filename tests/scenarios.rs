@@ -1,4 +1,4 @@
-//! Every scenario in `scenarios/` loads and validates (STYLE.md §7).
+//! Every scenario and every study in `scenarios/` loads and validates (STYLE.md §7).
 
 mod common;
 
@@ -10,7 +10,18 @@ fn every_scenario_loads() {
     let mut count = 0;
     for entry in std::fs::read_dir(&dir).expect("scenarios/") {
         let path = entry.expect("entry").path();
-        if path.extension().is_some_and(|e| e == "toml") {
+        let name = path.to_string_lossy();
+        if name.ends_with(".study.toml") {
+            // A study: its cases all build (the checks `hyperbeam study` makes before a run).
+            let plan = hyperbeam::study::plan::Plan::new(&path, hyperbeam::study::plan::Shard::ALL)
+                .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+            assert!(plan.manifest.case_count >= 2, "{}", path.display());
+            assert!(
+                !plan.study.description.is_empty(),
+                "{}: add a description",
+                path.display()
+            );
+        } else if path.extension().is_some_and(|e| e == "toml") {
             let scenario =
                 Scenario::load(&path).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
             assert!(scenario.flight.t_end_s() > 0.0, "{}", path.display());

@@ -14,10 +14,14 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use structure::InjectedFault;
+use structure::StructuralModel;
 use structure::observer::{
     Fanout, FlightObserver, ObserverError, ResponseSample, RunContext, RunEvent,
 };
-use structure::simulation::{FlightInstant, IntegratorKind, RunStatus, RunSummary, Simulation};
+use structure::simulation::{
+    AnalysisConfig, FlightInstant, IntegratorKind, RunStatus, RunSummary, Simulation,
+};
+use trajectory::Flight;
 
 /// A progress bar on a terminal, advanced by response samples.
 struct Progress {
@@ -91,19 +95,7 @@ impl RunArgs {
     pub fn run(&self) -> Result<ExitCode> {
         let args = self;
         let scenario = Scenario::load(&args.scenario)?;
-        let fault = match std::env::var(InjectedFault::VARIABLE) {
-            Ok(text) => {
-                let fault = text
-                    .parse::<InjectedFault>()
-                    .map_err(|e| anyhow::anyhow!("{}: {e}", InjectedFault::VARIABLE))?;
-                eprintln!(
-                    "warning: {}={fault}: this run fails on purpose (testing hook)",
-                    InjectedFault::VARIABLE
-                );
-                Some(fault)
-            }
-            Err(_) => None,
-        };
+        let fault = injected_fault()?;
         super::output::announce_output_fault()?;
         let mut config = scenario.file.analysis.clone();
         if let Some(integrator) = args.integrator {
@@ -125,117 +117,196 @@ impl RunArgs {
                 flight = flight.with_end_s(t);
             }
         }
-        ensure_writable_dir(&args.out)?;
         let model = scenario.model(Some(config.modes));
-        let options = &scenario.recording;
-
-        // Recordings are written under `.partial` names and renamed when complete, so a run
-        // that fails to write, or is killed hard, never leaves a complete-looking file, nor
-        // replaces an earlier good one.
-        let mcap_path = args.out.join("flight.mcap");
-        let rrd_path = args.out.join("flight.rrd");
-        let mut mcap = if args.no_mcap {
-            None
-        } else {
-            Some(McapRecorder::create(&mcap_path, options.clone())?)
-        };
-        let mut rerun = match (args.no_rrd, &args.connect) {
-            (true, None) => None,
-            (true, Some(url)) => Some(RerunRecorder::connect(url, options.clone())?),
-            (false, None) => Some(RerunRecorder::save(&rrd_path, options.clone())?),
-            (false, Some(url)) => Some(RerunRecorder::save_and_connect(
-                &rrd_path,
-                url,
-                options.clone(),
-            )?),
-        };
-
         let cancel = Arc::new(AtomicBool::new(false));
         {
             let cancel = cancel.clone();
             ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst))
                 .context("cannot install the signal handler")?;
         }
-
-        let mut progress = Progress {
-            bar: if std::io::stdout().is_terminal() {
-                let bar = ProgressBar::new(0);
-                bar.set_style(
-                    ProgressStyle::with_template(
-                        "{elapsed_precise} [{bar:40}] {pos}/{len} ms {msg}",
-                    )
-                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
-                );
-                bar
-            } else {
-                ProgressBar::hidden()
-            },
+        let request = RunRequest {
+            out: &args.out,
+            mcap: !args.no_mcap,
+            rrd: !args.no_rrd,
+            connect: args.connect.as_deref(),
+            fault,
+            progress: std::io::stdout().is_terminal(),
         };
-        let mut fanout = Fanout::new();
-        fanout.push(&mut progress);
-        if let Some(m) = mcap.as_mut() {
-            fanout.push(m);
-        }
-        if let Some(r) = rerun.as_mut() {
-            fanout.push(r);
-        }
-        let summary = Simulation::new(&model, &flight, &config)
-            .scenario(&scenario.name, &scenario.text)
-            .fault(fault)
-            .run(&mut fanout, &cancel);
-        drop(fanout);
-        progress.bar.finish_and_clear();
-        // (final name, committed?) of each recording asked for.
-        let recordings = [
-            mcap.as_ref().map(|m| (&mcap_path, m.committed().is_some())),
-            rerun
-                .as_ref()
-                .filter(|_| !args.no_rrd)
-                .map(|r| (&rrd_path, r.committed().is_some())),
-        ];
-        let viewer_lost = rerun.as_ref().is_some_and(RerunRecorder::viewer_lost);
-        drop(mcap);
-        drop(rerun);
-        let files = recordings
-            .iter()
-            .flatten()
-            .filter(|(_, committed)| *committed)
-            .map(|(path, _)| path.display().to_string())
-            .collect();
-
-        let summary_file = SummaryFile {
-            run: &summary,
-            scenario: scenario.path.display().to_string(),
-            files,
-            injected_fault: fault.map(|f| f.to_string()),
-        };
-        let summary_path = args.out.join("summary.json");
-        // Through a JSON value: the keys in alphabetical order, as the recordings store them.
-        let text = serde_json::to_string_pretty(&serde_json::to_value(&summary_file)?)?;
-        write_atomically(&summary_path, text.as_bytes())?;
+        let Executed {
+            summary,
+            summary_path,
+            output_problems,
+        } = execute(&scenario, &model, &flight, &config, &request, &cancel)?;
         print_summary(&summary, &scenario.name, &summary_path)?;
         let mut exit = match summary.status {
             RunStatus::Completed => Exit::Success,
             RunStatus::Interrupted => Exit::Interrupted,
             RunStatus::Failed => Exit::NumericalFailure,
         };
-        for (path, _) in recordings.iter().flatten().filter(|(_, ok)| !ok) {
-            eprintln!(
-                "error: {}: not written completely (see the summary's error); what was \
-                 written is in {}",
-                path.display(),
-                recorder::partial_path(path).display()
-            );
-            exit = Exit::OutputFailure;
-        }
-        if viewer_lost {
-            eprintln!(
-                "error: the live stream to the viewer is incomplete (see the summary's error)"
-            );
+        for problem in &output_problems {
+            eprintln!("error: {problem}");
             exit = Exit::OutputFailure;
         }
         Ok(exit.into())
     }
+}
+
+/// The testing hook's forced numerical failure (`HYPERBEAM_INJECT_FAULT`), announced; a
+/// malformed value is bad input.
+pub fn injected_fault() -> Result<Option<InjectedFault>> {
+    match std::env::var(InjectedFault::VARIABLE) {
+        Ok(text) => {
+            let fault = text
+                .parse::<InjectedFault>()
+                .map_err(|e| anyhow::anyhow!("{}: {e}", InjectedFault::VARIABLE))?;
+            eprintln!(
+                "warning: {}={fault}: this run fails on purpose (testing hook)",
+                InjectedFault::VARIABLE
+            );
+            Ok(Some(fault))
+        }
+        Err(_) => Ok(None),
+    }
+}
+
+/// Where a run writes, what it records and what it shows.
+pub struct RunRequest<'a> {
+    /// Output directory.
+    pub out: &'a Path,
+    /// Write `flight.mcap`.
+    pub mcap: bool,
+    /// Write `flight.rrd`.
+    pub rrd: bool,
+    /// Stream to a viewer at this URL.
+    pub connect: Option<&'a str>,
+    /// The testing hook's forced failure.
+    pub fault: Option<InjectedFault>,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// A finished run: its summary (written to `summary_path`) and what went wrong with its
+/// outputs (a recording not written completely, the viewer lost), one message each.
+pub struct Executed {
+    /// The run's summary.
+    pub summary: RunSummary,
+    /// Where `summary.json` went.
+    pub summary_path: PathBuf,
+    /// Output failures, each a message; empty when every output is complete.
+    pub output_problems: Vec<String>,
+}
+
+/// Run `scenario` (its `model` along `flight`, with `config`), recording as `request` says,
+/// and write `summary.json`; `cancel` stops it at the next output sample.
+pub fn execute(
+    scenario: &Scenario,
+    model: &StructuralModel,
+    flight: &Flight,
+    config: &AnalysisConfig,
+    request: &RunRequest<'_>,
+    cancel: &AtomicBool,
+) -> Result<Executed> {
+    let out = request.out;
+    ensure_writable_dir(out)?;
+    let options = &scenario.recording;
+
+    // Recordings are written under `.partial` names and renamed when complete, so a run
+    // that fails to write, or is killed hard, never leaves a complete-looking file, nor
+    // replaces an earlier good one.
+    let mcap_path = out.join("flight.mcap");
+    let rrd_path = out.join("flight.rrd");
+    let mut mcap = if request.mcap {
+        Some(McapRecorder::create(&mcap_path, options.clone())?)
+    } else {
+        None
+    };
+    let mut rerun = match (request.rrd, request.connect) {
+        (false, None) => None,
+        (false, Some(url)) => Some(RerunRecorder::connect(url, options.clone())?),
+        (true, None) => Some(RerunRecorder::save(&rrd_path, options.clone())?),
+        (true, Some(url)) => Some(RerunRecorder::save_and_connect(
+            &rrd_path,
+            url,
+            options.clone(),
+        )?),
+    };
+
+    let mut progress = Progress {
+        bar: if request.progress {
+            let bar = ProgressBar::new(0);
+            bar.set_style(
+                ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} ms {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            bar
+        } else {
+            ProgressBar::hidden()
+        },
+    };
+    let mut fanout = Fanout::new();
+    fanout.push(&mut progress);
+    if let Some(m) = mcap.as_mut() {
+        fanout.push(m);
+    }
+    if let Some(r) = rerun.as_mut() {
+        fanout.push(r);
+    }
+    let summary = Simulation::new(model, flight, config)
+        .scenario(&scenario.name, &scenario.text)
+        .fault(request.fault)
+        .run(&mut fanout, cancel);
+    drop(fanout);
+    progress.bar.finish_and_clear();
+    // (final name, committed?) of each recording asked for.
+    let recordings = [
+        mcap.as_ref().map(|m| (&mcap_path, m.committed().is_some())),
+        rerun
+            .as_ref()
+            .filter(|_| request.rrd)
+            .map(|r| (&rrd_path, r.committed().is_some())),
+    ];
+    let viewer_lost = rerun.as_ref().is_some_and(RerunRecorder::viewer_lost);
+    drop(mcap);
+    drop(rerun);
+    let files = recordings
+        .iter()
+        .flatten()
+        .filter(|(_, committed)| *committed)
+        .map(|(path, _)| path.display().to_string())
+        .collect();
+
+    let summary_file = SummaryFile {
+        run: &summary,
+        scenario: scenario.path.display().to_string(),
+        files,
+        injected_fault: request.fault.map(|f| f.to_string()),
+    };
+    let summary_path = out.join("summary.json");
+    // Through a JSON value: the keys in alphabetical order, as the recordings store them.
+    let text = serde_json::to_string_pretty(&serde_json::to_value(&summary_file)?)?;
+    write_atomically(&summary_path, text.as_bytes())?;
+    let mut output_problems: Vec<String> = recordings
+        .iter()
+        .flatten()
+        .filter(|(_, ok)| !ok)
+        .map(|(path, _)| {
+            format!(
+                "{}: not written completely (see the summary's error); what was written is \
+                 in {}",
+                path.display(),
+                recorder::partial_path(path).display()
+            )
+        })
+        .collect();
+    if viewer_lost {
+        output_problems
+            .push("the live stream to the viewer is incomplete (see the summary's error)".into());
+    }
+    Ok(Executed {
+        summary,
+        summary_path,
+        output_problems,
+    })
 }
 
 /// `summary.json`: the run's summary and where it came from and went.

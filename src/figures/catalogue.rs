@@ -611,6 +611,7 @@ fn campbell(r: &Results) -> Figure {
             max: sigma_max,
             title: "growth rate\nσ (1/s)".into(),
             ticks: growth_rate_ticks(sigma_min, sigma_max),
+            sequential: false,
         },
     ));
     for j in 0..n {

@@ -27,7 +27,7 @@ mod compute;
 mod format;
 mod page;
 mod paper;
-mod plot;
+pub(crate) mod plot;
 
 pub use catalogue::figures;
 pub use compute::{
@@ -42,7 +42,7 @@ pub use paper::{
     SWEEP_END_MACH, SWEEP_STEP_MACH,
 };
 pub use plot::{
-    ColourScale, ColouredLine, Dot, Figure, Line, Mark, Panel, Secondary, Side, Stroke,
+    Cell, ColourScale, ColouredLine, Dot, Figure, Line, Mark, Panel, Secondary, Side, Stroke,
     draw_figure, render,
 };
 

@@ -80,7 +80,19 @@ pub struct ColouredLine {
     pub points: Vec<(f64, f64, f64)>,
 }
 
-/// Colour scale of [`ColouredLine`]s: two-slope diverging map, blue below 0, red above.
+/// A filled rectangle in the colour of its value (a heat map's cell).
+#[derive(Clone, Debug)]
+pub struct Cell {
+    /// x extent.
+    pub x: Range<f64>,
+    /// y extent.
+    pub y: Range<f64>,
+    /// The colour value.
+    pub value: f64,
+}
+
+/// Colour scale of [`ColouredLine`]s and [`Cell`]s: a two-slope diverging map (blue below 0,
+/// red above), or, when `sequential`, viridis from `min` to `max`.
 #[derive(Clone, Debug)]
 pub struct ColourScale {
     /// Lowest value (< 0) mapped to full blue.
@@ -91,11 +103,26 @@ pub struct ColourScale {
     pub title: String,
     /// Tick values.
     pub ticks: Vec<f64>,
+    /// Viridis over [min, max] instead of the diverging map.
+    pub sequential: bool,
 }
 
+/// Viridis at 0, ¼, ½, ¾, 1 (matplotlib's table), interpolated linearly between.
+const VIRIDIS: [(f64, f64, f64); 5] = [
+    (68.0, 1.0, 84.0),
+    (59.0, 82.0, 139.0),
+    (33.0, 145.0, 140.0),
+    (94.0, 201.0, 98.0),
+    (253.0, 231.0, 37.0),
+];
+
 impl ColourScale {
-    /// u in [−1, 1]: value/|min| below 0, value/max above.
+    /// u in [−1, 1]: value/|min| below 0, value/max above (sequential: linear in [min, max]).
     fn normalise(&self, value: f64) -> f64 {
+        if self.sequential {
+            let span = (self.max - self.min).max(f64::MIN_POSITIVE);
+            return (2.0 * (value - self.min) / span - 1.0).clamp(-1.0, 1.0);
+        }
         if value < 0.0 {
             (value / -self.min).max(-1.0)
         } else {
@@ -106,6 +133,13 @@ impl ColourScale {
     /// The colour of a value.
     pub fn colour(&self, value: f64) -> RGBColor {
         let u = self.normalise(value);
+        if self.sequential {
+            let x = 2.0 * (u + 1.0);
+            let k = (x.floor() as usize).min(3);
+            let (a, b, t) = (VIRIDIS[k], VIRIDIS[k + 1], x - k as f64);
+            let mix = |a: f64, b: f64| (a + t * (b - a)).round() as u8;
+            return RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2));
+        }
         let mid = (150.0, 150.0, 150.0);
         let end = if u < 0.0 {
             (20.0, 70.0, 210.0)
@@ -152,6 +186,8 @@ pub struct Panel {
     pub dots: Vec<Dot>,
     /// Coloured lines and their scale.
     pub coloured: Option<(Vec<ColouredLine>, ColourScale)>,
+    /// Heat-map cells, in the colours of `coloured`'s scale.
+    pub cells: Vec<Cell>,
     /// Legend position.
     pub legend: SeriesLabelPosition,
     /// Scientific tick labels on y.
@@ -163,7 +199,7 @@ pub struct Panel {
 }
 
 impl Panel {
-    pub(super) fn new(
+    pub(crate) fn new(
         title: &str,
         x_desc: &str,
         y_desc: &str,
@@ -181,6 +217,7 @@ impl Panel {
             hmarks: Vec::new(),
             dots: Vec::new(),
             coloured: None,
+            cells: Vec::new(),
             legend: SeriesLabelPosition::UpperRight,
             y_scientific: false,
             top_axis: None,
@@ -205,13 +242,13 @@ pub struct Figure {
 }
 
 // Okabe–Ito colour-blind-safe palette.
-pub(super) const BLUE: RGBColor = RGBColor(0, 114, 178);
-pub(super) const ORANGE: RGBColor = RGBColor(230, 159, 0);
-pub(super) const GREEN: RGBColor = RGBColor(0, 158, 115);
-pub(super) const VERMILION: RGBColor = RGBColor(213, 94, 0);
-pub(super) const PURPLE: RGBColor = RGBColor(204, 121, 167);
-pub(super) const GREY: RGBColor = RGBColor(120, 120, 120);
-pub(super) const DARK: RGBColor = RGBColor(30, 30, 30);
+pub(crate) const BLUE: RGBColor = RGBColor(0, 114, 178);
+pub(crate) const ORANGE: RGBColor = RGBColor(230, 159, 0);
+pub(crate) const GREEN: RGBColor = RGBColor(0, 158, 115);
+pub(crate) const VERMILION: RGBColor = RGBColor(213, 94, 0);
+pub(crate) const PURPLE: RGBColor = RGBColor(204, 121, 167);
+pub(crate) const GREY: RGBColor = RGBColor(120, 120, 120);
+pub(crate) const DARK: RGBColor = RGBColor(30, 30, 30);
 
 const FONT: &str = "sans-serif";
 const TITLE_PX: u32 = 30;
@@ -225,7 +262,7 @@ const NOTE_PX: u32 = 18;
 // Ranges and ticks.
 
 /// About `count` round tick values in [lo, hi].
-pub(super) fn nice_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
+pub(crate) fn nice_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
     let span = hi - lo;
     let raw = span / count as f64;
     let mag = 10f64.powf(raw.log10().floor());
@@ -240,24 +277,24 @@ pub(super) fn nice_ticks(lo: f64, hi: f64, count: usize) -> Vec<f64> {
 }
 
 /// Largest value (−∞ for none).
-pub(super) fn max_of(values: impl Iterator<Item = f64>) -> f64 {
+pub(crate) fn max_of(values: impl Iterator<Item = f64>) -> f64 {
     values.fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Smallest value (+∞ for none).
-pub(super) fn min_of(values: impl Iterator<Item = f64>) -> f64 {
+pub(crate) fn min_of(values: impl Iterator<Item = f64>) -> f64 {
     values.fold(f64::INFINITY, f64::min)
 }
 
 /// A y range with 8 % headroom above (and below, for negative data).
-pub(super) fn padded(lo: f64, hi: f64) -> Range<f64> {
+pub(crate) fn padded(lo: f64, hi: f64) -> Range<f64> {
     let span = (hi - lo).max(f64::MIN_POSITIVE);
     let lo = if lo < 0.0 { lo - 0.08 * span } else { 0.0 };
     lo..hi + 0.12 * span
 }
 
 /// Every `step`-th element plus the last (thinner lines for the SVG; the data keep full rate).
-pub(super) fn thin<T: Clone>(v: &[T], step: usize) -> Vec<T> {
+pub(crate) fn thin<T: Clone>(v: &[T], step: usize) -> Vec<T> {
     let mut out: Vec<T> = v.iter().step_by(step.max(1)).cloned().collect();
     if let Some(last) = v.last()
         && !(v.len() - 1).is_multiple_of(step.max(1))
@@ -273,7 +310,7 @@ pub(super) fn thin<T: Clone>(v: &[T], step: usize) -> Vec<T> {
 static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// Register the bundled DejaVu Sans as "sans-serif" (once).
-pub(super) fn register_font() -> Result<()> {
+pub(crate) fn register_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
@@ -528,6 +565,14 @@ fn draw_coloured<'a, DB: DrawingBackend + 'a>(
     panel: &Panel,
 ) -> Result<()> {
     if let Some((lines, scale)) = &panel.coloured {
+        chart
+            .draw_series(panel.cells.iter().map(|c| {
+                Rectangle::new(
+                    [(c.x.start, c.y.start), (c.x.end, c.y.end)],
+                    scale.colour(c.value).filled(),
+                )
+            }))
+            .map_err(plot_error)?;
         for line in lines {
             for w in line.points.windows(2) {
                 let color = scale.colour(0.5 * (w[0].2 + w[1].2));
@@ -642,7 +687,9 @@ fn draw_colour_bar<DB: DrawingBackend>(
         let u0 = -1.0 + 2.0 * k as f64 / steps as f64;
         let u1 = -1.0 + 2.0 * (k + 1) as f64 / steps as f64;
         let mid = 0.5 * (u0 + u1);
-        let value = if mid < 0.0 {
+        let value = if scale.sequential {
+            scale.min + 0.5 * (mid + 1.0) * (scale.max - scale.min)
+        } else if mid < 0.0 {
             -mid * scale.min
         } else {
             mid * scale.max

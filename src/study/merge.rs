@@ -1,0 +1,166 @@
+//! `hyperbeam study merge DIR`: the shards of one study (`shard-K-of-N.json` and `.parquet`,
+//! K = 0…N−1) joined into `cases.parquet`, `cases.csv` and `study.json`, after checking that
+//! they are one study (the same hash) and hold every case exactly once.
+
+use super::plan::{Manifest, Shard};
+use super::runner::Layout;
+use super::spec::StudyError;
+use super::table::{CaseStatus, TableWriter, merge_sorted};
+use anyhow::Result;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+/// Merge the shards in `dir`.
+pub fn merge(dir: &Path) -> Result<ExitCode> {
+    let fail = |message: String| -> anyhow::Error { StudyError::new(dir, message).into() };
+    let mut manifests: BTreeMap<u64, (Manifest, Shard)> = BTreeMap::new();
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| fail(format!("cannot list the study directory: {e}")))?;
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_string();
+        if !(name.starts_with("shard-") && name.ends_with(".json")) {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| fail(format!("{name}: cannot read: {e}")))?;
+        let manifest: Manifest = serde_json::from_str(&text)
+            .map_err(|e| fail(format!("{name}: not a shard manifest: {e}")))?;
+        let shard = manifest
+            .shard
+            .ok_or_else(|| fail(format!("{name}: not a shard's manifest (no shard)")))?;
+        if let Some((first, _)) = manifests.values().next() {
+            if first.study_sha256 != manifest.study_sha256 {
+                return Err(fail(format!(
+                    "{name} is of another study (hash {}) than the other shards ({})",
+                    manifest.study_sha256, first.study_sha256
+                )));
+            }
+            if let Some((_, other)) = manifests
+                .values()
+                .next()
+                .filter(|(_, s)| s.count != shard.count)
+            {
+                return Err(fail(format!(
+                    "{name} is shard {}/{}, the others are of {} shards",
+                    shard.index, shard.count, other.count
+                )));
+            }
+        }
+        manifests.insert(shard.index, (manifest, shard));
+    }
+    let Some((first, shard)) = manifests.values().next().cloned() else {
+        return Err(fail(
+            "no shard-K-of-N.json here: run the shards with --out pointing at this directory first"
+                .into(),
+        ));
+    };
+    let missing: Vec<u64> = (0..shard.count)
+        .filter(|k| !manifests.contains_key(k))
+        .collect();
+    if !missing.is_empty() {
+        return Err(fail(format!(
+            "shards {missing:?} of {} have no manifest (not run yet?)",
+            shard.count
+        )));
+    }
+    let columns = first.columns().map_err(fail)?;
+    // Each shard's table on its own: of its slice, in order, nothing interrupted.
+    let mut tables = Vec::new();
+    for (manifest, shard) in manifests.values() {
+        let tag = shard.tag();
+        if !manifest.complete {
+            return Err(fail(format!(
+                "{tag} is not complete ({} rows in its table): run it again with --resume",
+                manifest
+                    .cases_in_table
+                    .map_or("no".into(), |n| n.to_string())
+            )));
+        }
+        let table = dir.join(format!("{tag}.parquet"));
+        let mut previous = None;
+        for row in columns.reader(&table, &first.study_sha256)? {
+            let row = row?;
+            if row.case % shard.count != shard.index || row.case >= first.case_count {
+                return Err(fail(format!(
+                    "{tag}.parquet holds case {}, which is not of its slice",
+                    row.case
+                )));
+            }
+            if previous.is_some_and(|p| row.case <= p) {
+                return Err(fail(format!(
+                    "{tag}.parquet: case {} out of order or twice",
+                    row.case
+                )));
+            }
+            if row.status == CaseStatus::Interrupted {
+                return Err(fail(format!(
+                    "case {} in {tag} was interrupted: run the shard again with --resume",
+                    row.case
+                )));
+            }
+            previous = Some(row.case);
+        }
+        tables.push(table);
+    }
+    // The slices are disjoint; the merge has every case once if it has case_count rows.
+    let layout = Layout::whole(dir);
+    let runs = tables
+        .iter()
+        .map(|t| columns.reader(t, &first.study_sha256))
+        .collect::<Result<Vec<_>>>()?;
+    let csv = layout.table().with_extension("csv");
+    let mut writer = TableWriter::create(
+        &columns,
+        &layout.table(),
+        Some(&csv),
+        &first.study_sha256,
+        true,
+    )?;
+    let mut missing = Vec::new();
+    let mut expected = 0u64;
+    for row in merge_sorted(runs) {
+        let row = row?;
+        while expected < row.case {
+            missing.push(expected);
+            expected += 1;
+        }
+        expected = row.case + 1;
+        writer.push(row)?;
+    }
+    missing.extend(expected..first.case_count);
+    if !missing.is_empty() {
+        // The table was not committed: nothing carries the final name.
+        return Err(fail(format!(
+            "{} of {} cases are missing (first: {:?})",
+            missing.len(),
+            first.case_count,
+            &missing[..missing.len().min(10)]
+        )));
+    }
+    let rows = writer.rows();
+    writer.finish()?;
+    let mut whole = first.clone();
+    whole.shard = None;
+    whole.cases_in_table = Some(rows);
+    whole.complete = true;
+    let text = serde_json::to_string_pretty(&whole)?;
+    crate::commands::output::write_atomically(&layout.manifest(), text.as_bytes())?;
+    let mut stdout = crate::commands::output::stdout();
+    writeln!(
+        stdout,
+        "{}: {} cases from {} shards; table {}",
+        dir.display(),
+        rows,
+        shard.count,
+        layout.table().display()
+    )?;
+    stdout.flush()?;
+    Ok(ExitCode::SUCCESS)
+}

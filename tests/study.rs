@@ -1,0 +1,661 @@
+//! `hyperbeam study`: the table against `hyperbeam run`, the same table whatever the jobs and
+//! the shards, an independent Parquet reader, kills and resumes, bad studies.
+
+mod common;
+
+use common::root;
+use hyperbeam::study::plan::Manifest;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::Duration;
+
+fn hyperbeam(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args(args)
+        .output()
+        .expect("run hyperbeam")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// The boost scenario into `dir`, ending at `end_mach` (a short flight keeps a case quick).
+fn base_scenario(dir: &Path, end_mach: f64) -> PathBuf {
+    let text =
+        std::fs::read_to_string(root().join("scenarios/x51a-boost-ma6.toml")).expect("boost");
+    let assets = root().join("assets");
+    let body = text
+        .replace("\"../assets", &format!("\"{}", assets.display()))
+        .replace(
+            "end = { mach = 6.0 }",
+            &format!("end = {{ mach = {end_mach} }}"),
+        );
+    assert!(body.contains(&format!("mach = {end_mach} }}")));
+    let path = dir.join("base.toml");
+    std::fs::write(&path, body).expect("write scenario");
+    path
+}
+
+fn study_file(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, format!("scenario = \"base.toml\"\n{body}")).expect("write study");
+    path
+}
+
+/// The cells of one CSV line (RFC 4180 quoting: "a, ""b""" is `a, "b"`).
+fn csv_cells(line: &str) -> Vec<String> {
+    let (mut cells, mut cell, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cell.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => cells.push(std::mem::take(&mut cell)),
+            (c, _) => cell.push(c),
+        }
+    }
+    cells.push(cell);
+    cells
+}
+
+/// cases.csv as rows of cells by column name.
+fn csv_rows(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let body = std::fs::read_to_string(path).expect("cases.csv");
+    let mut lines = body.lines();
+    let header = csv_cells(lines.next().expect("header"));
+    lines
+        .map(|l| {
+            let cells = csv_cells(l);
+            assert_eq!(cells.len(), header.len(), "{l}");
+            header.iter().cloned().zip(cells).collect()
+        })
+        .collect()
+}
+
+fn without_wall(rows: &[BTreeMap<String, String>]) -> Vec<BTreeMap<String, String>> {
+    rows.iter()
+        .map(|r| {
+            r.iter()
+                .filter(|(k, _)| *k != "wall_s")
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect()
+        })
+        .collect()
+}
+
+fn number(cell: &str) -> Option<f64> {
+    (!cell.is_empty()).then(|| cell.parse().expect("a number"))
+}
+
+/// The summary.json value at `path` (a.b), None for null or absent.
+fn summary_value(summary: &serde_json::Value, path: &str) -> Option<f64> {
+    path.split('.')
+        .try_fold(summary, |v, k| v.get(k))
+        .and_then(serde_json::Value::as_f64)
+}
+
+/// Each result column of `row` against the summary.json of the same case, exactly.
+fn assert_row_is_summary(row: &BTreeMap<String, String>, summary: &serde_json::Value) {
+    for (column, path) in [
+        ("final_log_growth", "final_log_growth"),
+        ("onset_time_s", "onset.time_s"),
+        ("onset_mach", "onset.mach"),
+        ("worst_case_final_log_growth", "worst_case.final_log_growth"),
+        ("worst_case_onset_time_s", "worst_case.onset.time_s"),
+        ("frozen_prediction_time_s", "frozen_prediction.time_s"),
+        ("stiffness_critical_mach", "stiffness_critical.mach"),
+        ("divergence_mach", "divergence.mach"),
+        ("steps", "steps"),
+    ] {
+        assert_eq!(
+            number(&row[column]),
+            summary_value(summary, path),
+            "{column} of case {}",
+            row["case"]
+        );
+    }
+    assert_eq!(row["status"], summary["status"].as_str().expect("status"));
+}
+
+#[test]
+fn a_grid_study_equals_hyperbeam_run_case_by_case() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.8);
+    let study = study_file(
+        dir.path(),
+        "grid.study.toml",
+        r#"
+[[parameter]]
+key = "flight.accel_m_s2"
+range = { start = 150.0, stop = 300.0, count = 2 }
+
+[[parameter]]
+key = "flight.burn[0].rate_kg_m_s"
+values = [4.2, 40.0]
+
+[output]
+record = "summary"
+"#,
+    );
+    let out = dir.path().join("out");
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("test input"),
+        "--out",
+        out.to_str().expect("test input"),
+        "--jobs",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let rows = csv_rows(&out.join("cases.csv"));
+    // The grid, the last parameter fastest.
+    let grid: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| {
+            (
+                r["flight.accel_m_s2"].as_str(),
+                r["flight.burn[0].rate_kg_m_s"].as_str(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        grid,
+        [("150", "4.2"), ("150", "40"), ("300", "4.2"), ("300", "40")]
+    );
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row["case"], k.to_string());
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("cases/{k:06}/summary.json")))
+                .expect("case summary"),
+        )
+        .expect("json");
+        assert_row_is_summary(row, &summary);
+    }
+    // The burn rate changes the answer (so the key reached the run), and a case is what
+    // `hyperbeam run` gives for the same scenario written by hand.
+    assert_ne!(rows[2]["final_log_growth"], rows[3]["final_log_growth"]);
+    let base = std::fs::read_to_string(dir.path().join("base.toml")).expect("base");
+    let by_hand = base
+        .replace("accel_m_s2 = 200.0", "accel_m_s2 = 300.0")
+        .replace("rate_kg_m_s = 8.4", "rate_kg_m_s = 40.0");
+    assert_ne!(by_hand, base);
+    let scenario = dir.path().join("by-hand.toml");
+    std::fs::write(&scenario, by_hand).expect("write");
+    let run_out = dir.path().join("run");
+    let o = hyperbeam(&[
+        "run",
+        scenario.to_str().expect("test input"),
+        "--no-mcap",
+        "--no-rrd",
+        "--out",
+        run_out.to_str().expect("test input"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run_out.join("summary.json")).expect("summary"),
+    )
+    .expect("json");
+    assert_row_is_summary(&rows[3], &summary);
+    // The manifest names the inputs by hash.
+    let manifest: Manifest =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).expect("study.json"))
+            .expect("manifest");
+    assert_eq!(
+        (
+            manifest.case_count,
+            manifest.complete,
+            manifest.cases_in_table
+        ),
+        (4, true, Some(4))
+    );
+    assert!(manifest.shard.is_none() && manifest.seed.is_none());
+    let names: Vec<&str> = manifest
+        .files
+        .iter()
+        .map(|f| f.path.rsplit('/').next().expect("test input"))
+        .collect();
+    assert_eq!(names, ["base.toml", "ma2.csv", "ma4.csv", "x51a.toml"]);
+    assert!(manifest.files.iter().all(|f| f.sha256.len() == 64));
+}
+
+/// A sampled study over a scenario key and a vehicle key.
+const SOBOL_STUDY: &str = r#"
+description = "sobol over the acceleration and the wall of segment c"
+[sampling]
+method = "sobol"
+samples = 7
+seed = 11
+
+[[parameter]]
+key = "flight.accel_m_s2"
+distribution = { uniform = [150.0, 400.0] }
+
+[[parameter]]
+key = "vehicle.segment[2].section.wall_m"
+distribution = { log_uniform = [0.03, 0.07] }
+"#;
+
+#[test]
+fn the_table_is_the_same_whatever_the_jobs_and_the_shards() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.5);
+    let study = study_file(dir.path(), "sobol.study.toml", SOBOL_STUDY);
+    let study = study.to_str().expect("test input");
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec!["study", study, "--out", out.to_str().expect("test input")];
+        args.extend_from_slice(extra);
+        let o = hyperbeam(&args);
+        assert!(o.status.success(), "{args:?}: {}", text(&o.stderr));
+        out
+    };
+    let serial = csv_rows(&run("serial", &["--jobs", "1"]).join("cases.csv"));
+    let parallel = csv_rows(&run("parallel", &["--jobs", "2"]).join("cases.csv"));
+    let sharded = dir.path().join("sharded");
+    for k in 0..3 {
+        let shard = format!("{k}/3");
+        let o = hyperbeam(&[
+            "study",
+            study,
+            "--out",
+            sharded.to_str().expect("test input"),
+            "--shard",
+            &shard,
+            "--jobs",
+            "1",
+        ]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+    }
+    let o = hyperbeam(&["study", "merge", sharded.to_str().expect("test input")]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let merged = csv_rows(&sharded.join("cases.csv"));
+    assert_eq!(serial.len(), 7);
+    assert_eq!(without_wall(&serial), without_wall(&parallel));
+    assert_eq!(without_wall(&serial), without_wall(&merged));
+    // The samples are inside their distributions' support, distinct, and change the answer.
+    let walls: Vec<f64> = serial
+        .iter()
+        .map(|r| number(&r["vehicle.segment[2].section.wall_m"]).expect("test input"))
+        .collect();
+    assert!(walls.iter().all(|w| (0.03..=0.07).contains(w)), "{walls:?}");
+    let g: Vec<&str> = serial
+        .iter()
+        .map(|r| r["final_log_growth"].as_str())
+        .collect();
+    assert!(g.windows(2).all(|w| w[0] != w[1]), "{g:?}");
+    assert!(serial.iter().all(|r| r["status"] == "completed"));
+    // The vehicle key alone reaches the run (through the vehicle inlined into the case).
+    let walls_only = study_file(
+        dir.path(),
+        "wall.study.toml",
+        "[[parameter]]\nkey = \"vehicle.segment[2].section.wall_m\"\nvalues = [0.03, 0.07]\n",
+    );
+    let o = hyperbeam(&[
+        "study",
+        walls_only.to_str().expect("test input"),
+        "--out",
+        dir.path().join("wall").to_str().expect("test input"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let wall = csv_rows(&dir.path().join("wall/cases.csv"));
+    assert_ne!(wall[0]["final_log_growth"], wall[1]["final_log_growth"]);
+    // A merge of an incomplete set of shards is refused.
+    std::fs::remove_file(sharded.join("shard-1-of-3.json")).expect("remove");
+    let o = hyperbeam(&["study", "merge", sharded.to_str().expect("test input")]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("shards [1] of 3 have no manifest"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+fn an_independent_reader_sees_the_types_and_the_nulls() {
+    let Some(venv) = common::venv() else { return };
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.8);
+    let study = study_file(
+        dir.path(),
+        "grid.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [150.0, 400.0]\n\n[[parameter]]\nkey = \"analysis.modes\"\nvalues = [4, 6]\n",
+    );
+    let out = dir.path().join("out");
+    // From 0.7 s on the last basis function's stiffness is NaN: the 150 m/s² cases (1.8 s of
+    // flight to Mach 0.8) fail there, the 400 m/s² ones end at 0.68 s and complete.
+    let o = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args([
+            "study",
+            study.to_str().expect("test input"),
+            "--out",
+            out.to_str().expect("test input"),
+        ])
+        .env("HYPERBEAM_INJECT_FAULT", "nonfinite@0.7")
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let script = r#"
+import json, sys
+import pyarrow.parquet as pq
+t = pq.read_table(sys.argv[1])
+print(json.dumps({f.name: [str(f.type), f.nullable, t.column(f.name).null_count] for f in t.schema}))
+print(json.dumps(t.column("status").to_pylist()))
+print(json.dumps(t.column("analysis.modes").to_pylist()))
+"#;
+    let o = Command::new(venv.join("bin/python"))
+        .args([
+            "-c",
+            script,
+            out.join("cases.parquet").to_str().expect("test input"),
+        ])
+        .output()
+        .expect("python");
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    let schema: BTreeMap<String, (String, bool, u64)> =
+        serde_json::from_str::<BTreeMap<String, serde_json::Value>>(lines[0])
+            .expect("json")
+            .into_iter()
+            .map(|(k, v)| {
+                (
+                    k,
+                    (
+                        v[0].as_str().expect("test input").to_string(),
+                        v[1].as_bool().expect("test input"),
+                        v[2].as_u64().expect("test input"),
+                    ),
+                )
+            })
+            .collect();
+    let ty = |name: &str| schema[name].0.as_str();
+    assert_eq!(ty("case"), "int64");
+    assert_eq!(ty("flight.accel_m_s2"), "double");
+    assert_eq!(ty("analysis.modes"), "int64");
+    assert_eq!((ty("status"), ty("error")), ("string", "string"));
+    assert_eq!(
+        (ty("steps"), ty("wall_s"), ty("onset_time_s")),
+        ("int64", "double", "double")
+    );
+    assert!(
+        !schema["case"].1
+            && !schema["status"].1
+            && schema["error"].1
+            && schema["divergence_mach"].1
+    );
+    assert_eq!(
+        lines[1],
+        r#"["failed", "failed", "completed", "completed"]"#
+    );
+    assert_eq!(lines[2], "[4, 6, 4, 6]");
+    // Two failed cases have an error; the 0.8 Mach flights reach neither critical speed.
+    assert_eq!(schema["error"].2, 2);
+    assert_eq!(schema["divergence_mach"].2, 4);
+    assert_eq!(schema["final_log_growth"].2, 0);
+    let rows = csv_rows(&out.join("cases.csv"));
+    assert!(
+        rows[0]["error"].contains("K(4,4) = NaN"),
+        "{}",
+        rows[0]["error"]
+    );
+}
+
+/// A 24-case study of 0.1–0.2 s cases, long enough to be stopped in the middle.
+fn long_study(dir: &Path) -> PathBuf {
+    base_scenario(dir, 1.5);
+    study_file(
+        dir,
+        "long.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nrange = { start = 150.0, stop = 400.0, count = 24 }\n",
+    )
+}
+
+fn parts(out: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(out.join("parts"))
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|e| e == "parquet"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn manifest(out: &Path) -> Manifest {
+    serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).expect("study.json"))
+        .expect("manifest")
+}
+
+#[test]
+fn a_killed_study_resumes_without_running_a_case_twice() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let study = long_study(dir.path());
+    let out = dir.path().join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args([
+            "study",
+            study.to_str().expect("test input"),
+            "--out",
+            out.to_str().expect("test input"),
+            "--jobs",
+            "2",
+        ])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn");
+    common::wait_for("a part file", Duration::from_secs(120), || {
+        !parts(&out).is_empty()
+    });
+    child.kill().expect("SIGKILL");
+    child.wait().expect("wait");
+    assert!(
+        !out.join("cases.parquet").exists(),
+        "killed before the table"
+    );
+    let m = manifest(&out);
+    let columns = m.columns().expect("columns");
+    let mut before = BTreeMap::new();
+    for part in parts(&out) {
+        for row in columns.read_parquet(&part, &m.study_sha256).expect("part") {
+            assert!(
+                before.insert(row.case, row).is_none(),
+                "a case twice in the parts"
+            );
+        }
+    }
+    assert!(
+        !before.is_empty() && before.len() < 24,
+        "{} rows before the kill",
+        before.len()
+    );
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("test input"),
+        "--out",
+        out.to_str().expect("test input"),
+        "--resume",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains(&format!("{} from earlier runs", before.len())),
+        "{}",
+        text(&o.stdout)
+    );
+    let rows = columns
+        .read_parquet(&out.join("cases.parquet"), &m.study_sha256)
+        .expect("table");
+    assert_eq!(
+        rows.iter().map(|r| r.case).collect::<Vec<_>>(),
+        (0..24).collect::<Vec<_>>()
+    );
+    // The cases finished before the kill were not run again: their rows, wall time included
+    // (which differs between two runs of a case), are those of the parts.
+    for row in &rows {
+        if let Some(earlier) = before.get(&row.case) {
+            assert_eq!(row, earlier);
+        }
+    }
+    assert!(manifest(&out).complete);
+    assert!(
+        parts(&out).is_empty(),
+        "the parts are folded into the table"
+    );
+    // Without --resume, a directory holding results is refused; with it, nothing is left to run.
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("test input"),
+        "--out",
+        out.to_str().expect("test input"),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("already holds results of this study: --resume"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("test input"),
+        "--out",
+        out.to_str().expect("test input"),
+        "--resume",
+    ]);
+    assert!(
+        text(&o.stdout).contains("24 from earlier runs"),
+        "{}",
+        text(&o.stdout)
+    );
+}
+
+#[test]
+fn sigint_stops_after_the_cases_in_flight_with_a_valid_partial_table() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let study = long_study(dir.path());
+    let out = dir.path().join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args([
+            "study",
+            study.to_str().expect("test input"),
+            "--out",
+            out.to_str().expect("test input"),
+            "--jobs",
+            "2",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    common::wait_for("a part file", Duration::from_secs(120), || {
+        !parts(&out).is_empty()
+    });
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(kill.success());
+    let o = child.wait_with_output().expect("wait");
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+    let m = manifest(&out);
+    assert!(!m.complete);
+    let rows = m
+        .columns()
+        .expect("test input")
+        .read_parquet(&out.join("cases.parquet"), &m.study_sha256)
+        .expect("partial table");
+    assert!(!rows.is_empty() && rows.len() < 24, "{} rows", rows.len());
+    assert_eq!(m.cases_in_table, Some(rows.len() as u64));
+    // The cases in flight finished: every row is complete.
+    assert!(
+        rows.iter()
+            .all(|r| r.status == hyperbeam::study::table::CaseStatus::Completed)
+    );
+    assert_eq!(csv_rows(&out.join("cases.csv")).len(), rows.len());
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("test input"),
+        "--out",
+        out.to_str().expect("test input"),
+        "--resume",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("24 of 24 cases in"),
+        "{}",
+        text(&o.stdout)
+    );
+    assert!(manifest(&out).complete);
+}
+
+#[test]
+fn bad_studies_exit_2_naming_the_key_and_write_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.5);
+    let grid =
+        |key: &str, values: &str| format!("[[parameter]]\nkey = \"{key}\"\nvalues = {values}\n");
+    let cases: Vec<(String, &str)> = vec![
+        (grid("flight.nope", "[1.0]"), "parameter flight.nope: no such key in the scenario"),
+        (grid("vehicle.segment[9].length_m", "[1.0]"), "no such key in the scenario"),
+        (grid("flight.accel_m_s2", "[\"fast\"]"), "invalid type: string \"fast\", expected f64"),
+        (grid("analysis.modes", "[6.5]"), "parameter analysis.modes = 6.5: the key holds an integer"),
+        (grid("analysis.integrator", "[1.0]"), "parameter analysis.integrator: the key holds a string, not a number"),
+        (grid("flight.accel_m_s2", "[200.0, -5.0]"), "case 1 (flight.accel_m_s2 = -5): "),
+        (grid("vehicle.segment[2].section.wall_m", "[0.5]"), "x51a.toml: `segment[2].section.wall_m` = 0.5: must be in [8e-7, 0.4] m"),
+        (grid("flight.accel_m_s2", "[]"), "parameter flight.accel_m_s2: values is empty"),
+        (
+            "[sampling]\nmethod = \"random\"\nsamples = 1000000000\n[[parameter]]\nkey = \"flight.accel_m_s2\"\ndistribution = { uniform = [1.0, 2.0] }\n".into(),
+            "sampling.samples = 1000000000: must be in [1, 1000000]",
+        ),
+        (
+            "[sampling]\nmethod = \"sobol\"\nsamples = 4\n[[parameter]]\nkey = \"flight.accel_m_s2\"\ndistribution = { normal = { mean = 200.0, std = -1.0 } }\n".into(),
+            "needs a finite mean and std > 0",
+        ),
+        (grid("flight.accel_m_s2", "[1.0").to_string(), "TOML parse error"),
+        ("".into(), "no [[parameter]]"),
+    ];
+    for (k, (body, expected)) in cases.iter().enumerate() {
+        let study = study_file(dir.path(), &format!("bad{k}.study.toml"), body);
+        let out = dir.path().join(format!("out{k}"));
+        let o = hyperbeam(&[
+            "study",
+            study.to_str().expect("test input"),
+            "--out",
+            out.to_str().expect("test input"),
+        ]);
+        let stderr = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{body}: {stderr}");
+        assert!(
+            stderr.contains(study.to_str().expect("test input")),
+            "names the study: {stderr}"
+        );
+        assert!(
+            stderr.contains(expected),
+            "{body}: expected {expected:?} in {stderr}"
+        );
+        assert!(!out.exists(), "{body}: wrote {}", out.display());
+    }
+    // A study whose scenario is missing.
+    let study = dir.path().join("missing.study.toml");
+    std::fs::write(
+        &study,
+        "scenario = \"nowhere.toml\"\n".to_string() + &grid("flight.accel_m_s2", "[1.0]"),
+    )
+    .expect("test input");
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("test input"),
+        "--out",
+        dir.path().join("m").to_str().expect("test input"),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("scenario nowhere.toml: "),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!dir.path().join("m").exists());
+}
