@@ -29,8 +29,8 @@ for jobs in 1 2; do
   "$bin" study "$work/bench.study.toml" --out "$work/out$jobs" --jobs "$jobs" > /dev/null
   wall[$jobs]=$(awk -v a="$EPOCHREALTIME" -v b="$start" 'BEGIN { print a - b }')
   awk -F, -v wall="${wall[$jobs]}" -v jobs="$jobs" -v cases="$cases" '
-    NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_s") c = i; next }
-    { sum += $c }
+    NR == 1 { next }
+    { sum += $NF }   # wall_s is the last column (an error cell may hold commas)
     END {
       printf "jobs %d: %d cases, wall %.2f s, sum wall_s %.2f s, efficiency %.1f %%, machinery %.1f ms/case\n",
         jobs, cases, wall, sum, 100 * sum / (jobs * wall), 1000 * (jobs * wall - sum) / cases

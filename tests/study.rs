@@ -416,7 +416,7 @@ fn long_study(dir: &Path) -> PathBuf {
 }
 
 fn parts(out: &Path) -> Vec<PathBuf> {
-    std::fs::read_dir(out.join("parts"))
+    std::fs::read_dir(out.join("parts/all"))
         .map(|d| {
             d.flatten()
                 .map(|e| e.path())
@@ -533,6 +533,45 @@ fn a_killed_study_resumes_without_running_a_case_twice() {
 }
 
 #[test]
+fn a_finished_row_reaches_a_part_while_a_slow_case_still_runs() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 1.5);
+    // Case 0 flies 1.3 s, case 1 (at 8 m/s²) 64 s: seconds of work after case 0 is done.
+    let study = study_file(
+        dir.path(),
+        "slow.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [400.0, 8.0]\n",
+    );
+    let out = dir.path().join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args([
+            "study",
+            study.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+            "--jobs",
+            "2",
+        ])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn");
+    common::wait_for("a part", Duration::from_secs(120), || {
+        !parts(&out).is_empty()
+    });
+    let m = manifest(&out);
+    let first = parts(&out).into_iter().min().expect("a part");
+    let rows = m
+        .columns()
+        .expect("columns")
+        .read_parquet(&first, &m.study_sha256)
+        .expect("part");
+    child.kill().ok();
+    child.wait().expect("wait");
+    // Case 0's row went to disk on its own, not with case 1's at the end.
+    assert_eq!(rows.iter().map(|r| r.case).collect::<Vec<_>>(), [0]);
+}
+
+#[test]
 fn sigint_stops_after_the_cases_in_flight_with_a_valid_partial_table() {
     let dir = tempfile::tempdir().expect("tempdir");
     let study = long_study(dir.path());
@@ -592,6 +631,86 @@ fn sigint_stops_after_the_cases_in_flight_with_a_valid_partial_table() {
 }
 
 #[test]
+fn an_output_failure_of_a_case_stops_the_study_and_resume_finishes_it() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.5);
+    let study = study_file(
+        dir.path(),
+        "summary.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [150.0, 200.0, 300.0]\n[output]\nrecord = \"summary\"\n",
+    );
+    let out = dir.path().join("out");
+    let args = [
+        "study",
+        study.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ];
+    let o = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args(args)
+        .env("HYPERBEAM_INJECT_OUTPUT_FAULT", "summary.json:rename")
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(74), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("summary.json"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(
+        !out.join("cases.parquet").exists(),
+        "no table after an output failure"
+    );
+    // No row claims a case whose summary is missing: --resume runs all three.
+    let o = hyperbeam(&[&args[..], &["--resume"]].concat());
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("3 of 3 cases"),
+        "{}",
+        text(&o.stdout)
+    );
+    assert!(
+        !text(&o.stdout).contains("from earlier runs"),
+        "{}",
+        text(&o.stdout)
+    );
+    for k in 0..3 {
+        assert!(out.join(format!("cases/{k:06}/summary.json")).is_file());
+    }
+}
+
+#[test]
+fn a_sampled_integer_key_takes_whole_values() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.3);
+    let study = study_file(
+        dir.path(),
+        "modes.study.toml",
+        "[sampling]\nmethod = \"latin_hypercube\"\nsamples = 4\n[[parameter]]\nkey = \"analysis.modes\"\ndistribution = { uniform = [2.0, 7.0] }\n",
+    );
+    let out = dir.path().join("out");
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let modes: Vec<String> = csv_rows(&out.join("cases.csv"))
+        .iter()
+        .map(|r| r["analysis.modes"].clone())
+        .collect();
+    // One draw in each quarter of [2, 7], rounded: 2–3, 3–4, 4–6, 6–7, in some order.
+    let mut whole: Vec<i64> = modes
+        .iter()
+        .map(|m| m.parse().expect("an integer"))
+        .collect();
+    whole.sort_unstable();
+    assert!(whole.iter().all(|m| (2..=7).contains(m)), "{modes:?}");
+    assert!(whole[0] <= 3 && whole[3] >= 6, "{modes:?}");
+}
+
+#[test]
 fn bad_studies_exit_2_naming_the_key_and_write_nothing() {
     let dir = tempfile::tempdir().expect("tempdir");
     base_scenario(dir.path(), 0.5);
@@ -613,6 +732,10 @@ fn bad_studies_exit_2_naming_the_key_and_write_nothing() {
         (
             "[sampling]\nmethod = \"sobol\"\nsamples = 4\n[[parameter]]\nkey = \"flight.accel_m_s2\"\ndistribution = { normal = { mean = 200.0, std = -1.0 } }\n".into(),
             "needs a finite mean and std > 0",
+        ),
+        (
+            "[sampling]\nmethod = \"sobol\"\nsamples = 70000\n[[parameter]]\nkey = \"flight.accel_m_s2\"\ndistribution = { uniform = [100.0, 200.0] }\n".into(),
+            "method sobol has at most 65536 distinct points",
         ),
         (grid("flight.accel_m_s2", "[1.0").to_string(), "TOML parse error"),
         ("".into(), "no [[parameter]]"),

@@ -72,6 +72,7 @@ SHARDS=${SHARDS:-$SLURM_ARRAY_TASK_COUNT}
 
 echo "hyperbeam-study: shard $SLURM_ARRAY_TASK_ID/$SHARDS of $STUDY -> $OUT" \
   "(job ${SLURM_ARRAY_JOB_ID:-?}, host $(hostname), ${SLURM_CPUS_PER_TASK:-1} cpus)"
-# exec: the task's exit code is hyperbeam's.
-exec "$HYPERBEAM" study "$STUDY" --out "$OUT" \
+# --resume: a rerun or a requeued task keeps what the shard finished before and runs the rest
+# (on an empty --out it changes nothing). exec: the task's exit code is hyperbeam's.
+exec "$HYPERBEAM" study "$STUDY" --out "$OUT" --resume \
   --shard "$SLURM_ARRAY_TASK_ID/$SHARDS" --jobs "${SLURM_CPUS_PER_TASK:-1}"

@@ -45,7 +45,8 @@ pub fn ensure_writable_dir(dir: &Path) -> Result<(), OutputError> {
         step: "create the directory",
         source,
     })?;
-    let probe = dir.join(".hyperbeam-write-test");
+    // A name of this process's own: shards on other nodes probe the same directory at once.
+    let probe = dir.join(format!(".hyperbeam-write-test-{}", std::process::id()));
     std::fs::write(&probe, b"").map_err(|source| OutputError {
         path: dir.to_owned(),
         step: "write into the directory",

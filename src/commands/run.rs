@@ -117,6 +117,8 @@ impl RunArgs {
                 flight = flight.with_end_s(t);
             }
         }
+        // Before the model is built: an unwritable directory fails at once.
+        ensure_writable_dir(&args.out)?;
         let model = scenario.model(Some(config.modes));
         let cancel = Arc::new(AtomicBool::new(false));
         {

@@ -422,9 +422,9 @@ fn heating_case(
         .thermal
         .as_ref()
         .and_then(|t| t.stations.iter().find(|st| (st.mach - mach).abs() < 1e-9))
-        .map(|st| {
-            st.file
-                .display()
+        .and_then(|st| st.file.as_ref())
+        .map(|file| {
+            file.display()
                 .to_string()
                 .trim_start_matches("../")
                 .to_string()

@@ -4,8 +4,9 @@
 
 use super::plan::{Manifest, Shard};
 use super::runner::Layout;
+use super::runner::write_table;
 use super::spec::StudyError;
-use super::table::{CaseStatus, TableWriter, merge_sorted};
+use super::table::CaseStatus;
 use anyhow::Result;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -71,7 +72,9 @@ pub fn merge(dir: &Path) -> Result<ExitCode> {
         )));
     }
     let columns = first.columns().map_err(fail)?;
-    // Each shard's table on its own: of its slice, in order, nothing interrupted.
+    // Each shard's table on its own: of its slice, in order, nothing interrupted, complete;
+    // then the slices (disjoint) hold every case exactly once, checked before anything is
+    // written.
     let mut tables = Vec::new();
     for (manifest, shard) in manifests.values() {
         let tag = shard.tag();
@@ -84,74 +87,47 @@ pub fn merge(dir: &Path) -> Result<ExitCode> {
             )));
         }
         let table = dir.join(format!("{tag}.parquet"));
-        let mut previous = None;
+        let mut expected = shard.cases(first.case_count);
         for row in columns.reader(&table, &first.study_sha256)? {
             let row = row?;
-            if row.case % shard.count != shard.index || row.case >= first.case_count {
-                return Err(fail(format!(
-                    "{tag}.parquet holds case {}, which is not of its slice",
-                    row.case
-                )));
-            }
-            if previous.is_some_and(|p| row.case <= p) {
-                return Err(fail(format!(
-                    "{tag}.parquet: case {} out of order or twice",
-                    row.case
-                )));
-            }
             if row.status == CaseStatus::Interrupted {
                 return Err(fail(format!(
                     "case {} in {tag} was interrupted: run the shard again with --resume",
                     row.case
                 )));
             }
-            previous = Some(row.case);
+            match expected.next() {
+                Some(case) if case == row.case => {}
+                Some(case) => {
+                    return Err(fail(format!(
+                        "{tag}.parquet holds case {} where case {case} should be",
+                        row.case
+                    )));
+                }
+                None => {
+                    return Err(fail(format!(
+                        "{tag}.parquet holds case {} beyond its slice",
+                        row.case
+                    )));
+                }
+            }
+        }
+        if let Some(case) = expected.next() {
+            return Err(fail(format!(
+                "{tag}.parquet lacks case {case} (and maybe more)"
+            )));
         }
         tables.push(table);
     }
-    // The slices are disjoint; the merge has every case once if it has case_count rows.
     let layout = Layout::whole(dir);
     let runs = tables
         .iter()
         .map(|t| columns.reader(t, &first.study_sha256))
         .collect::<Result<Vec<_>>>()?;
-    let csv = layout.table().with_extension("csv");
-    let mut writer = TableWriter::create(
-        &columns,
-        &layout.table(),
-        Some(&csv),
-        &first.study_sha256,
-        true,
-    )?;
-    let mut missing = Vec::new();
-    let mut expected = 0u64;
-    for row in merge_sorted(runs) {
-        let row = row?;
-        while expected < row.case {
-            missing.push(expected);
-            expected += 1;
-        }
-        expected = row.case + 1;
-        writer.push(row)?;
-    }
-    missing.extend(expected..first.case_count);
-    if !missing.is_empty() {
-        // The table was not committed: nothing carries the final name.
-        return Err(fail(format!(
-            "{} of {} cases are missing (first: {:?})",
-            missing.len(),
-            first.case_count,
-            &missing[..missing.len().min(10)]
-        )));
-    }
-    let rows = writer.rows();
-    writer.finish()?;
     let mut whole = first.clone();
     whole.shard = None;
-    whole.cases_in_table = Some(rows);
-    whole.complete = true;
-    let text = serde_json::to_string_pretty(&whole)?;
-    crate::commands::output::write_atomically(&layout.manifest(), text.as_bytes())?;
+    let outcome = write_table(&layout, &columns, runs, &whole, first.case_count)?;
+    let rows = outcome.rows;
     let mut stdout = crate::commands::output::stdout();
     writeln!(
         stdout,

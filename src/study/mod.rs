@@ -6,7 +6,6 @@
 //! and logs them, [`table`] is the table's format, [`merge`] joins the shards, [`plot`] draws
 //! a column.
 
-pub mod keys;
 pub mod merge;
 pub mod plan;
 pub mod plot;

@@ -1,11 +1,11 @@
 //! A study made ready to run: the study file read and checked, the base scenario loaded, the
 //! keys resolved, every case of the shard checked, and the manifest (`study.json`).
 
-use super::keys::{BaseScenario, HashedFile, Key, KeyKind, hex};
 use super::sampling::case_values;
 use super::spec::{StudyError, StudyFile};
 use super::table::Columns;
 use rayon::prelude::*;
+use scenario::keys::{BaseScenario, Key, KeyKind};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -163,7 +163,7 @@ impl Plan {
             .iter()
             .map(|p| base.resolve(&p.key).map_err(|m| StudyError::new(path, m)))
             .collect::<Result<Vec<_>, _>>()?;
-        let files = base.hashed_files().map_err(|e| {
+        let files = hashed_files(&base).map_err(|e| {
             StudyError::new(path, format!("scenario {}: {e}", study.scenario.display()))
         })?;
         let manifest = manifest(path, &text, &study, &keys, &files, shard);
@@ -179,16 +179,14 @@ impl Plan {
         Ok(plan)
     }
 
-    /// Every case of the shard builds a valid scenario; else the first bad one, named.
+    /// Every case of the study (all shards: a bad case fails every shard alike) builds a
+    /// valid scenario; else the first bad one, named.
     fn check_cases(&self) -> Result<(), StudyError> {
-        let (shard, positions) = (
-            self.shard,
-            self.shard.cases(self.manifest.case_count).count(),
-        );
-        let first_bad = (0..positions)
+        let count = usize::try_from(self.manifest.case_count).unwrap_or(usize::MAX);
+        let first_bad = (0..count)
             .into_par_iter()
             .with_min_len(16)
-            .map(|position| shard.index + position as u64 * shard.count)
+            .map(|case| case as u64)
             .find_first(|&case| self.scenario(case).is_err());
         match first_bad {
             None => Ok(()),
@@ -208,12 +206,21 @@ impl Plan {
     }
 
     /// The parameter values of `case`.
+    /// A sampled value of an integer key is rounded to the nearest integer.
     pub fn values(&self, case: u64) -> Vec<f64> {
-        case_values(&self.study, case)
+        let mut values = case_values(&self.study, case);
+        if self.study.sampling.method.is_sampled() {
+            for (v, key) in values.iter_mut().zip(&self.keys) {
+                if key.kind == KeyKind::Integer {
+                    *v = v.round();
+                }
+            }
+        }
+        values
     }
 
     /// The scenario of `case`.
-    pub fn scenario(&self, case: u64) -> Result<scenario::Scenario, super::keys::CaseError> {
+    pub fn scenario(&self, case: u64) -> Result<scenario::Scenario, scenario::keys::CaseError> {
         self.base.case(&self.keys, &self.values(case))
     }
 
@@ -235,12 +242,34 @@ impl Plan {
     }
 }
 
+/// Lower-case hex of `bytes`.
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The scenario's text and every file it names, with their SHA-256.
+fn hashed_files(base: &BaseScenario) -> Result<Vec<ManifestFile>, String> {
+    let mut files = vec![ManifestFile {
+        path: base.path.display().to_string(),
+        sha256: hex(&Sha256::digest(base.scenario.text.as_bytes())),
+    }];
+    for path in base.referenced_files() {
+        let bytes =
+            std::fs::read(&path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        files.push(ManifestFile {
+            path: path.display().to_string(),
+            sha256: hex(&Sha256::digest(&bytes)),
+        });
+    }
+    Ok(files)
+}
+
 fn manifest(
     path: &Path,
     text: &str,
     study: &StudyFile,
     keys: &[Key],
-    files: &[HashedFile],
+    files: &[ManifestFile],
     shard: Shard,
 ) -> Manifest {
     let study_json = serde_json::to_value(study).unwrap_or(serde_json::Value::Null);
@@ -272,13 +301,7 @@ fn manifest(
                 .into(),
             })
             .collect(),
-        files: files
-            .iter()
-            .map(|f| ManifestFile {
-                path: f.path.clone(),
-                sha256: f.sha256.clone(),
-            })
-            .collect(),
+        files: files.to_vec(),
         study_sha256: hex(&hasher.finalize()),
         cases_in_table: None,
         complete: false,

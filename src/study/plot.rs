@@ -286,6 +286,9 @@ fn heat_map(
             keys[j]
         ));
     }
+    if rows.is_empty() {
+        return Err("the table has no rows".into());
+    }
     let (xs, ys) = (distinct(rows, x), distinct(rows, y));
     let (xe, ye) = (edges(&xs), edges(&ys));
     let index = |values: &[f64], v: f64| values.iter().position(|&u| u == v).unwrap_or(0);

@@ -23,7 +23,8 @@ use structure::InjectedFault;
 use structure::observer::Fanout;
 use structure::simulation::Simulation;
 
-/// A part is written when this many rows wait, or `PART_INTERVAL` after the last one.
+/// A part is written when this many rows wait, when a row has waited `PART_INTERVAL`, at the
+/// first signal and at the end.
 const PART_ROWS: usize = 256;
 const PART_INTERVAL: Duration = Duration::from_secs(1);
 
@@ -43,7 +44,7 @@ pub struct RunOptions {
 pub struct Outcome {
     /// Rows in the shard's table.
     pub rows: u64,
-    /// Rows by status: completed, failed, interrupted.
+    /// Completed rows.
     pub completed: u64,
     /// Failed rows.
     pub failed: u64,
@@ -55,6 +56,8 @@ pub struct Outcome {
     pub resumed: u64,
     /// A signal stopped it before every case ran.
     pub interrupted: bool,
+    /// Whether the table holds every case of the shard, none interrupted.
+    pub complete: bool,
     /// The table written.
     pub table: PathBuf,
     /// Wall time of this run (s).
@@ -88,6 +91,12 @@ impl Stop {
         if self.signals.fetch_add(1, Ordering::SeqCst) >= 1 {
             self.cancel_runs.store(true, Ordering::SeqCst);
         }
+    }
+
+    /// Stop now: no new case, and the runs in flight stop at their next output sample.
+    pub fn cancel(&self) {
+        self.signals.fetch_add(1, Ordering::SeqCst);
+        self.cancel_runs.store(true, Ordering::SeqCst);
     }
 
     fn requested(&self) -> bool {
@@ -146,22 +155,27 @@ impl Layout {
         })
     }
 
+    /// `parts/TAG/`: each shard logs into its own directory, which only it removes.
     fn parts_dir(&self) -> PathBuf {
-        self.dir.join("parts")
+        self.dir.join("parts").join(&self.tag)
     }
 
     fn part(&self, seq: u64) -> PathBuf {
-        self.parts_dir()
-            .join(format!("{}-{seq:06}.parquet", self.tag))
+        self.parts_dir().join(format!("{seq:06}.parquet"))
     }
 
     /// The shard's part files, by sequence number.
     fn parts(&self) -> Result<Vec<(u64, PathBuf)>> {
         let dir = self.parts_dir();
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            return Ok(Vec::new());
+        let entries = match std::fs::read_dir(&dir) {
+            Ok(entries) => entries,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+            Err(e) => {
+                return Err(
+                    anyhow::Error::new(e).context(format!("{}: cannot list", dir.display()))
+                );
+            }
         };
-        let prefix = format!("{}-", self.tag);
         let mut parts = Vec::new();
         for entry in entries {
             let path = entry
@@ -172,8 +186,7 @@ impl Layout {
                 .and_then(|n| n.to_str())
                 .unwrap_or_default();
             if let Some(seq) = name
-                .strip_prefix(&prefix)
-                .and_then(|rest| rest.strip_suffix(".parquet"))
+                .strip_suffix(".parquet")
                 .and_then(|n| n.parse::<u64>().ok())
             {
                 parts.push((seq, path));
@@ -181,6 +194,36 @@ impl Layout {
         }
         parts.sort();
         Ok(parts)
+    }
+
+    /// Hold `DIR/.TAG.lock` while the shard runs: a second process on the same shard (a double
+    /// submission, a requeue while the first still runs) is refused instead of racing it.
+    fn lock(&self) -> Result<std::fs::File> {
+        let path = self.dir.join(format!(".{}.lock", self.tag));
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(|source| recorder::OutputError {
+                path: path.clone(),
+                step: "open the lock",
+                source,
+            })?;
+        match file.try_lock() {
+            Ok(()) => Ok(file),
+            Err(std::fs::TryLockError::WouldBlock) => Err(StudyError::new(
+                &path,
+                "another hyperbeam study runs this shard into the same --out (wait for it, or use another --out)",
+            )
+            .into()),
+            Err(std::fs::TryLockError::Error(source)) => Err(recorder::OutputError {
+                path,
+                step: "lock",
+                source,
+            }
+            .into()),
+        }
     }
 }
 
@@ -197,6 +240,7 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
     let mut done = vec![0u8; total];
     let resumed = earlier_rows(plan, layout, &columns, options.resume, &mut done)?;
     ensure_writable_dir(&layout.dir)?;
+    let _lock = layout.lock()?;
     write_manifest(&layout.manifest(), &plan.manifest)?;
     let mut next_part = layout.parts()?.last().map_or(0, |(seq, _)| seq + 1);
 
@@ -204,7 +248,7 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
     let next = AtomicUsize::new(0);
     let mut failure: Option<anyhow::Error> = None;
     std::thread::scope(|scope| {
-        let (sender, receiver) = mpsc::channel::<CaseRow>();
+        let (sender, receiver) = mpsc::channel::<Result<CaseRow>>();
         for _ in 0..options.jobs.max(1) {
             let sender = sender.clone();
             let (done, next) = (&done, &next);
@@ -227,43 +271,63 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
         }
         drop(sender);
         let (mut batch, mut last_part, mut failed) = (Vec::new(), Instant::now(), 0);
-        for row in receiver {
-            failed += usize::from(row.status == CaseStatus::Failed);
-            bar.inc(1);
-            bar.set_message(format!("{failed} failed"));
-            batch.push(row);
-            if failure.is_none()
-                && (batch.len() >= PART_ROWS || last_part.elapsed() >= PART_INTERVAL)
-            {
-                match write_part(layout, &columns, &mut batch, hash, &mut next_part) {
-                    Ok(()) => last_part = Instant::now(),
-                    Err(e) => {
-                        // Nothing more can be kept: stop handing out cases and the runs.
-                        stop.signal();
-                        stop.signal();
-                        failure = Some(e);
-                    }
+        let mut stopping = false;
+        loop {
+            // Rows wait at most PART_INTERVAL for their part, and none once a signal came.
+            let wait = PART_INTERVAL.saturating_sub(last_part.elapsed());
+            let received = receiver.recv_timeout(wait);
+            let closed = matches!(received, Err(mpsc::RecvTimeoutError::Disconnected));
+            match received {
+                Ok(Ok(row)) => {
+                    failed += usize::from(row.status == CaseStatus::Failed);
+                    bar.inc(1);
+                    bar.set_message(format!("{failed} failed"));
+                    batch.push(row);
                 }
+                Ok(Err(e)) => {
+                    // A case's own output could not be written: what is finished is kept,
+                    // nothing more is run.
+                    stop.cancel();
+                    failure.get_or_insert(e);
+                }
+                Err(_) => {}
             }
-        }
-        if failure.is_none()
-            && let Err(e) = write_part(layout, &columns, &mut batch, hash, &mut next_part)
-        {
-            failure = Some(e);
+            let signalled = stop.requested() && !stopping;
+            stopping |= signalled;
+            let due = batch.len() >= PART_ROWS || last_part.elapsed() >= PART_INTERVAL;
+            if failure.is_none()
+                && !batch.is_empty()
+                && (due || signalled || closed)
+                && let Err(e) = write_part(layout, &columns, &mut batch, hash, &mut next_part)
+            {
+                stop.cancel();
+                failure = Some(e);
+            }
+            if due || signalled {
+                last_part = Instant::now();
+            }
+            if closed {
+                break;
+            }
         }
     });
     bar.finish_and_clear();
     if let Some(e) = failure {
         return Err(e);
     }
-    let mut outcome = write_table(layout, &columns, &plan.manifest, total as u64)?;
+    let runs = sources(layout, &columns, hash)?;
+    let mut outcome = write_table(layout, &columns, runs, &plan.manifest, total as u64)?;
     // The table holds every row now; the parts were its log.
     for (_, part) in layout.parts()? {
         std::fs::remove_file(&part).ok();
     }
     std::fs::remove_dir(layout.parts_dir()).ok();
+    if !shard.is_partial() {
+        // Shards share `parts/`; the whole study owns it.
+        std::fs::remove_dir(layout.dir.join("parts")).ok();
+    }
     outcome.resumed = resumed;
-    outcome.interrupted = stop.requested();
+    outcome.interrupted = stop.requested() && !outcome.complete;
     outcome.wall_s = started.elapsed().as_secs_f64();
     Ok(outcome)
 }
@@ -322,9 +386,12 @@ fn earlier_rows(
     let mut count = 0;
     for row in merge_sorted(sources(layout, columns, &plan.manifest.study_sha256)?) {
         let row = row?;
-        let position = ((row.case - plan.shard.index) / plan.shard.count) as usize;
-        if row.case % plan.shard.count != plan.shard.index || position >= done.len() {
+        if row.case % plan.shard.count != plan.shard.index {
             anyhow::bail!("{dir}: holds case {}, which is not of this shard", row.case);
+        }
+        let position = ((row.case - plan.shard.index) / plan.shard.count) as usize;
+        if position >= done.len() {
+            anyhow::bail!("{dir}: holds case {}, beyond the study's cases", row.case);
         }
         if row.status != CaseStatus::Interrupted {
             done[position] = 1;
@@ -334,17 +401,28 @@ fn earlier_rows(
     Ok(count)
 }
 
-/// One case, whatever happens in it: a row.
+/// Why a case gave no row.
+enum CaseFailure {
+    /// The case itself failed (its scenario, a panic): a `failed` row.
+    Row(String),
+    /// Its outputs (`record = summary | full`) could not be written: the study stops, as
+    /// `hyperbeam run` would (exit 74), and the case stays missing for `--resume`.
+    Output(anyhow::Error),
+}
+
+/// One case: its row, or the output failure that stops the study.
 fn run_case(
     plan: &Plan,
     case: u64,
     dir: &Path,
     fault: Option<InjectedFault>,
     cancel: &AtomicBool,
-) -> CaseRow {
+) -> Result<CaseRow> {
     let values = plan.values(case);
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let scenario = plan.scenario(case).map_err(|e| e.to_string())?;
+        let scenario = plan
+            .scenario(case)
+            .map_err(|e| CaseFailure::Row(e.to_string()))?;
         let config = &scenario.file.analysis;
         let model = scenario.model(Some(config.modes));
         let record = plan.study.output.record;
@@ -355,8 +433,9 @@ fn run_case(
                 .run(&mut Fanout::new(), cancel);
             return Ok(CaseRow::from_summary(case, values.clone(), &summary, None));
         }
+        let case_dir = dir.join("cases").join(format!("{case:06}"));
         let request = RunRequest {
-            out: &dir.join("cases").join(format!("{case:06}")),
+            out: &case_dir,
             mcap: record == Record::Full,
             rrd: record == Record::Full,
             connect: None,
@@ -371,30 +450,35 @@ fn run_case(
             &request,
             cancel,
         )
-        .map_err(|e| format!("{e:#}"))?;
-        let problems =
-            (!executed.output_problems.is_empty()).then(|| executed.output_problems.join("; "));
+        .map_err(CaseFailure::Output)?;
+        if !executed.output_problems.is_empty() {
+            return Err(CaseFailure::Output(anyhow::anyhow!(
+                "case {case}: {}",
+                executed.output_problems.join("; ")
+            )));
+        }
         Ok(CaseRow::from_summary(
             case,
             values.clone(),
             &executed.summary,
-            problems,
+            None,
         ))
     }));
     match outcome {
-        Ok(Ok(row)) => row,
-        Ok(Err(message)) => CaseRow::failed(case, values, message),
+        Ok(Ok(row)) => Ok(row),
+        Ok(Err(CaseFailure::Row(message))) => Ok(CaseRow::failed(case, values, message)),
+        Ok(Err(CaseFailure::Output(e))) => Err(e),
         Err(panic) => {
             let message = panic
                 .downcast_ref::<String>()
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_default();
-            CaseRow::failed(
+            Ok(CaseRow::failed(
                 case,
                 values,
                 format!("internal error (a bug: please report it): {message}"),
-            )
+            ))
         }
     }
 }
@@ -441,18 +525,18 @@ fn write_part(
     Ok(())
 }
 
-/// The table of every row in `layout` (Parquet, and CSV for the whole study), by case, and
-/// the manifest saying how many rows it holds; complete when they are `expected` and none was
-/// interrupted.
+/// The table of the rows of `runs` (Parquet, and CSV for the whole study), by case, into
+/// `layout`, and the manifest saying how many rows it holds; complete when they are
+/// `expected` and none was interrupted.
 pub fn write_table(
     layout: &Layout,
     columns: &Columns,
+    runs: Vec<RowReader<'_>>,
     manifest: &Manifest,
     expected: u64,
 ) -> Result<Outcome> {
     let table = layout.table();
     let csv = (!layout.partial).then(|| table.with_extension("csv"));
-    let runs = sources(layout, columns, &manifest.study_sha256)?;
     let mut writer = TableWriter::create(
         columns,
         &table,
@@ -468,6 +552,7 @@ pub fn write_table(
         failures: Vec::new(),
         resumed: 0,
         interrupted: false,
+        complete: false,
         table: table.clone(),
         wall_s: 0.0,
     };
@@ -487,9 +572,10 @@ pub fn write_table(
     }
     outcome.rows = writer.rows();
     writer.finish()?;
+    outcome.complete = outcome.rows == expected && outcome.interrupted_rows == 0;
     let mut manifest = manifest.clone();
     manifest.cases_in_table = Some(outcome.rows);
-    manifest.complete = outcome.rows == expected && outcome.interrupted_rows == 0;
+    manifest.complete = outcome.complete;
     write_manifest(&layout.manifest(), &manifest)?;
     Ok(outcome)
 }

@@ -29,15 +29,10 @@ pub fn case_values(study: &StudyFile, index: u64) -> Vec<f64> {
 
 /// The grid combination of `index`: mixed radix, the last parameter fastest.
 fn grid_point(study: &StudyFile, mut index: u64) -> Vec<f64> {
-    let axes: Vec<Vec<f64>> = study
-        .parameters
-        .iter()
-        .map(StudyFile::grid_values)
-        .collect();
-    let mut point = vec![0.0; axes.len()];
-    for (slot, axis) in point.iter_mut().zip(&axes).rev() {
-        let n = axis.len() as u64;
-        *slot = axis[(index % n) as usize];
+    let mut point = vec![0.0; study.parameters.len()];
+    for (slot, p) in point.iter_mut().zip(&study.parameters).rev() {
+        let n = p.grid_len();
+        *slot = p.grid_value(index % n);
         index /= n;
     }
     point

@@ -7,6 +7,10 @@ use std::path::{Path, PathBuf};
 /// Most cases one study may expand to (a grid's product or `samples`).
 pub const MAX_CASES: u64 = 1_000_000;
 
+/// The Sobol generator's limits (Burley 2020 as `sobol_burley` implements it).
+const MAX_SOBOL_SAMPLES: u64 = 1 << 16;
+const MAX_SOBOL_DIMENSIONS: usize = 256;
+
 /// A study file as written.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -219,8 +223,20 @@ impl StudyFile {
                         "parameter {key}: a distribution needs a sampled method (random, latin_hypercube, sobol); a grid takes values or range"
                     ));
                 }
-                let values = match (&p.values, p.range) {
-                    (Some(v), None) => v.clone(),
+                let finite = |x: f64| x.is_finite();
+                match (&p.values, p.range) {
+                    (Some(v), None) => {
+                        if v.is_empty() {
+                            return fail(format!(
+                                "parameter {key}: values is empty (the grid would have no case)"
+                            ));
+                        }
+                        if let Some(x) = v.iter().find(|x| !finite(**x)) {
+                            return fail(format!(
+                                "parameter {key}: value {x} is not a finite number"
+                            ));
+                        }
+                    }
                     (None, Some(r)) => {
                         if !(1..=MAX_CASES).contains(&r.count) {
                             return fail(format!(
@@ -228,22 +244,34 @@ impl StudyFile {
                                 r.count
                             ));
                         }
-                        r.values()
+                        if !(finite(r.start) && finite(r.stop)) {
+                            return fail(format!(
+                                "parameter {key}: range = {{ start = {}, stop = {} }}: needs finite numbers",
+                                r.start, r.stop
+                            ));
+                        }
                     }
                     _ => {
                         return fail(format!(
                             "parameter {key}: give exactly one of values = [...] and range = {{ start, stop, count }}"
                         ));
                     }
-                };
-                if values.is_empty() {
-                    return fail(format!(
-                        "parameter {key}: values is empty (the grid would have no case)"
-                    ));
                 }
-                if let Some(x) = values.iter().find(|x| !x.is_finite()) {
-                    return fail(format!("parameter {key}: value {x} is not a finite number"));
-                }
+            }
+        }
+        if method == Method::Sobol {
+            // sobol_burley: 2¹⁶ distinct points and 256 dimensions.
+            if self.case_count() > MAX_SOBOL_SAMPLES {
+                return fail(format!(
+                    "sampling.samples = {}: method sobol has at most {MAX_SOBOL_SAMPLES} distinct points (use random or latin_hypercube beyond)",
+                    self.case_count()
+                ));
+            }
+            if self.parameters.len() > MAX_SOBOL_DIMENSIONS {
+                return fail(format!(
+                    "{} parameters: method sobol takes at most {MAX_SOBOL_DIMENSIONS}",
+                    self.parameters.len()
+                ));
             }
         }
         let count = self.case_count();
@@ -255,15 +283,6 @@ impl StudyFile {
         Ok(())
     }
 
-    /// Grid values of parameter `p` (empty for a sampled method).
-    pub fn grid_values(p: &Parameter) -> Vec<f64> {
-        match (&p.values, p.range) {
-            (Some(v), _) => v.clone(),
-            (None, Some(r)) => r.values(),
-            _ => Vec::new(),
-        }
-    }
-
     /// Number of cases (saturating at u64::MAX for a huge grid).
     pub fn case_count(&self) -> u64 {
         match self.sampling.samples {
@@ -271,7 +290,7 @@ impl StudyFile {
             _ => self
                 .parameters
                 .iter()
-                .map(|p| Self::grid_values(p).len() as u64)
+                .map(Parameter::grid_len)
                 .fold(1u64, u64::saturating_mul),
         }
     }
@@ -283,21 +302,35 @@ impl StudyFile {
 }
 
 impl Range {
-    /// start + i(stop − start)/(count − 1), i = 0…count − 1.
-    pub fn values(&self) -> Vec<f64> {
+    /// Value i: start + i(stop − start)/(count − 1), the last one exactly `stop`.
+    pub fn value(&self, i: u64) -> f64 {
         if self.count <= 1 {
-            return vec![self.start];
+            self.start
+        } else if i + 1 >= self.count {
+            self.stop
+        } else {
+            self.start + (self.stop - self.start) * (i as f64 / (self.count - 1) as f64)
         }
-        let last = (self.count - 1) as f64;
-        (0..self.count)
-            .map(|i| {
-                if i + 1 == self.count {
-                    self.stop
-                } else {
-                    self.start + (self.stop - self.start) * (i as f64 / last)
-                }
-            })
-            .collect()
+    }
+}
+
+impl Parameter {
+    /// Number of grid values (0 for a sampled parameter).
+    pub fn grid_len(&self) -> u64 {
+        match (&self.values, self.range) {
+            (Some(v), _) => v.len() as u64,
+            (None, Some(r)) => r.count,
+            _ => 0,
+        }
+    }
+
+    /// Grid value i (i < [`Parameter::grid_len`]).
+    pub fn grid_value(&self, i: u64) -> f64 {
+        match (&self.values, self.range) {
+            (Some(v), _) => v[i as usize],
+            (None, Some(r)) => r.value(i),
+            _ => f64::NAN,
+        }
     }
 }
 

@@ -1,6 +1,5 @@
 //! The study's table: one row a case, as Parquet (arrow 58, the version rerun pins) and CSV.
 
-use super::keys::KeyKind;
 use anyhow::{Context, Result, bail};
 use arrow_array::{Array, ArrayRef, Float64Array, Int64Array, RecordBatch, StringArray};
 use arrow_schema::{DataType, Field, Schema};
@@ -10,6 +9,7 @@ use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use recorder::OutputFile;
+use scenario::keys::KeyKind;
 use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
@@ -315,8 +315,9 @@ impl Columns {
             .collect()
     }
 
-    /// `rows` as CSV: the same columns, nulls empty, text quoted where it must be.
-    pub fn csv(&self, rows: &[CaseRow]) -> String {
+    /// `rows` as CSV (the tests' view of what [`TableWriter`] streams).
+    #[cfg(test)]
+    fn csv(&self, rows: &[CaseRow]) -> String {
         let mut out = self.csv_header();
         for r in rows {
             out.push_str(&self.csv_line(r));

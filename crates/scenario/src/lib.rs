@@ -4,6 +4,7 @@
 //! scenario file's own directory, so a scenario runs from any working directory.
 
 mod error;
+pub mod keys;
 mod recording;
 
 pub use error::ScenarioError;

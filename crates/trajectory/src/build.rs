@@ -3,7 +3,7 @@
 //! fuel burns and thermal stations set up; the end time found and the events listed.
 
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use crate::config::{
@@ -487,10 +487,26 @@ pub(crate) fn build_thermal(
                 format!("a Mach number > {previous} (stations in increasing Mach)"),
             ));
         }
-        let path = if station.file.is_absolute() {
-            station.file.clone()
+        let file = match (&station.file, &station.csv) {
+            (Some(file), None) => file,
+            (None, Some(text)) => {
+                // Inline: messages name the key, as a file's would name the file.
+                let source = PathBuf::from(format!("{}: {key}.csv", check.source.display()));
+                stations.push(ThermalStation::from_csv_text(mach, &source, text)?);
+                continue;
+            }
+            _ => {
+                return Err(check.invalid(
+                    key.clone(),
+                    "a station",
+                    "exactly one of file = \"TABLE.csv\" and csv = \"\"\"...\"\"\" (the table inline)",
+                ));
+            }
+        };
+        let path = if file.is_absolute() {
+            file.clone()
         } else {
-            base_dir.join(&station.file)
+            base_dir.join(file)
         };
         let read_error = |cause| TrajectoryError::TableRead {
             scenario: check.source.to_path_buf(),

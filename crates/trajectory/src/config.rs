@@ -163,14 +163,18 @@ pub enum ThermalMode {
     Tables,
 }
 
-/// One Mach station: a temperature table valid at `mach`.
+/// One Mach station: a temperature table valid at `mach`, from a file or written inline.
 #[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct StationConfig {
     /// Mach number of the table (> 0).
     pub mach: f64,
     /// CSV file; relative paths are resolved against the `base_dir` of [`crate::Flight::new`].
-    pub file: PathBuf,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
+    /// The CSV table itself, instead of `file` (a scenario that carries its own data).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub csv: Option<String>,
 }
 
 impl FlightConfig {
@@ -230,7 +234,7 @@ mod tests {
         let thermal = cfg.thermal.as_ref().expect("thermal table");
         assert_eq!(thermal.mode, ThermalMode::Tables);
         assert_eq!(
-            thermal.stations[1].file,
+            thermal.stations[1].file.clone().expect("a file"),
             PathBuf::from("assets/thermal/ma4.csv")
         );
         let minimal = FlightConfig::from_toml_document(

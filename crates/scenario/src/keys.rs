@@ -1,9 +1,9 @@
 //! Key paths into a scenario and its vehicle (`flight.burn[0].rate_kg_m_s`,
-//! `vehicle.segment[2].section.wall_m`), and the scenario of one case: the base scenario's
-//! text with the case's values written at those keys, checked by the scenario's own loader.
+//! `vehicle.segment[2].section.wall_m`), and a scenario with values written at those keys: the
+//! base scenario's text, changed, then checked by the scenario's own loader. Studies vary
+//! scenarios this way, and so does the Python package's `with_values`.
 
-use scenario::{Scenario, ScenarioError};
-use sha2::{Digest, Sha256};
+use crate::{Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
 use toml::Value;
 
@@ -43,15 +43,6 @@ pub struct Key {
     path: Vec<Segment>,
 }
 
-/// A file a scenario depends on, with its SHA-256.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct HashedFile {
-    /// The path as the scenario resolves it.
-    pub path: String,
-    /// Hex SHA-256 of its bytes.
-    pub sha256: String,
-}
-
 /// The vehicle file of a scenario, parsed, for vehicle keys.
 struct VehicleDocument {
     path: PathBuf,
@@ -74,7 +65,12 @@ pub struct BaseScenario {
 impl BaseScenario {
     /// Load and validate the base scenario.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let scenario = Scenario::load(path)?;
+        Self::new(Scenario::load(path)?)
+    }
+
+    /// The base of a loaded scenario (its vehicle file, if it names one, is read again).
+    pub fn new(scenario: Scenario) -> Result<Self, ScenarioError> {
+        let path = &scenario.path.clone();
         let text_doc: Value = toml::from_str(&scenario.text).map_err(|e| ScenarioError::Parse {
             file: path.to_path_buf(),
             message: e.to_string(),
@@ -112,6 +108,41 @@ impl BaseScenario {
             text_doc,
             full,
             vehicle,
+        })
+    }
+
+    /// The scenario as one text that needs no other file: the vehicle written inline
+    /// (`[vehicle.inline]`) and every thermal table as `csv = """…"""`. It loads the same
+    /// scenario from anywhere (a worker on another machine, say).
+    pub fn self_contained_text(&self) -> Result<String, ScenarioError> {
+        let mut doc = self.text_doc.clone();
+        let base = self.path.parent().unwrap_or(Path::new("."));
+        if let (Some(v), Value::Table(t)) = (&self.vehicle, &mut doc) {
+            let mut section = toml::Table::new();
+            section.insert("inline".into(), v.text_doc.clone());
+            t.insert("vehicle".into(), Value::Table(section));
+        }
+        let stations = doc
+            .get_mut("flight")
+            .and_then(|f| f.get_mut("thermal"))
+            .and_then(|t| t.get_mut("stations"))
+            .and_then(Value::as_array_mut);
+        for station in stations.into_iter().flatten() {
+            let Some(Value::Table(table)) = Some(station) else {
+                continue;
+            };
+            if let Some(Value::String(file)) = table.remove("file") {
+                let path = base.join(&file);
+                let text = std::fs::read_to_string(&path).map_err(|cause| ScenarioError::Read {
+                    file: path.clone(),
+                    cause,
+                })?;
+                table.insert("csv".into(), Value::String(text));
+            }
+        }
+        toml::to_string(&doc).map_err(|e| ScenarioError::Parse {
+            file: self.path.clone(),
+            message: format!("cannot write the self-contained scenario: {e}"),
         })
     }
 
@@ -165,7 +196,13 @@ impl BaseScenario {
     /// names the key and its allowed range (from the scenario's or the vehicle's checks).
     pub fn case(&self, keys: &[Key], values: &[f64]) -> Result<Scenario, CaseError> {
         let mut doc = self.text_doc.clone();
-        let mut vehicle_doc = self.vehicle.as_ref().map(|v| v.text_doc.clone());
+        // The vehicle file's document, only when a key of it changes (else the file stays).
+        let vehicle_doc = keys
+            .iter()
+            .any(|k| k.document == Document::Vehicle)
+            .then(|| self.vehicle.as_ref().map(|v| v.text_doc.clone()))
+            .flatten();
+        let mut vehicle_doc = vehicle_doc;
         for (key, &x) in keys.iter().zip(values) {
             let value = match key.kind {
                 KeyKind::Float => Value::Float(x),
@@ -211,28 +248,13 @@ impl BaseScenario {
         Scenario::from_text(text, &self.path).map_err(|e| CaseError::Scenario(Box::new(e)))
     }
 
-    /// SHA-256 of the scenario text, the vehicle file and every other file the scenario names
-    /// (`file = …` anywhere in it, resolved against its directory).
-    pub fn hashed_files(&self) -> Result<Vec<HashedFile>, ScenarioError> {
+    /// Every file the scenario names (`file = …` anywhere in it: the vehicle, the thermal
+    /// tables), resolved against its directory, in key order.
+    pub fn referenced_files(&self) -> Vec<PathBuf> {
         let base = self.path.parent().unwrap_or(Path::new("."));
-        let mut files = vec![HashedFile {
-            path: self.path.display().to_string(),
-            sha256: hex(&Sha256::digest(self.scenario.text.as_bytes())),
-        }];
         let mut named = Vec::new();
         collect_files(&self.text_doc, &mut named);
-        for name in named {
-            let path = base.join(&name);
-            let bytes = std::fs::read(&path).map_err(|cause| ScenarioError::Read {
-                file: path.clone(),
-                cause,
-            })?;
-            files.push(HashedFile {
-                path: path.display().to_string(),
-                sha256: hex(&Sha256::digest(&bytes)),
-            });
-        }
-        Ok(files)
+        named.into_iter().map(|name| base.join(name)).collect()
     }
 }
 
@@ -252,11 +274,6 @@ impl std::fmt::Display for CaseError {
             CaseError::Value(m) => f.write_str(m),
         }
     }
-}
-
-/// Lower-case hex of `bytes`.
-pub fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// `a.b[2].c` → [a, b, 2, c].
