@@ -453,7 +453,7 @@ impl Vehicle {
 
     /// The built-in default vehicle (docs/model.md §7), the same as `assets/vehicles/x51a.toml`.
     pub fn x51a() -> Self {
-        let text = include_str!("../../../assets/vehicles/x51a.toml");
+        let text = include_str!("../data/x51a.toml");
         Self::from_toml_str(text, Path::new("assets/vehicles/x51a.toml"))
             .expect("the bundled default vehicle is valid")
     }
@@ -658,7 +658,7 @@ mod tests {
 
     #[test]
     fn bad_values_name_file_key_and_range() {
-        let good = include_str!("../../../assets/vehicles/x51a.toml");
+        let good = include_str!("../data/x51a.toml");
         let cases = [
             ("length_m = 2.0", "length_m = -2.0", "segment[0].length_m"),
             (
@@ -709,7 +709,7 @@ mod tests {
     fn values_whose_matrices_would_not_be_finite_are_rejected_with_the_range() {
         // Found with the `vehicle_loader` fuzz target's check (fuzz/regressions/vehicle_loader/):
         // each loaded, and gave NaN sections or non-finite M, C, K.
-        let good = include_str!("../../../assets/vehicles/x51a.toml");
+        let good = include_str!("../data/x51a.toml");
         let cases = [
             (
                 "youngs_modulus_pa = 100e9",

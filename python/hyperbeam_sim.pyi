@@ -1,0 +1,106 @@
+"""hyperbeam from Python: scenarios, frozen-time modes and time-domain runs with numpy arrays."""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class ScenarioError(Exception):
+    """Bad input: names the file, the key and the allowed range (the CLI's exit-2 message)."""
+
+class NumericalError(Exception):
+    """A run stopped by a numerical failure."""
+
+    t_s: float
+    mach: float
+    result: "RunResult"
+
+class Scenario:
+    """A loaded, validated scenario (immutable). Pickles self-contained (vehicle and tables inline)."""
+
+    @staticmethod
+    def load(path: Union[str, PathLike]) -> "Scenario": ...
+    @staticmethod
+    def from_text(text: str, base_dir: Optional[Union[str, PathLike]] = None, name: str = "scenario") -> "Scenario": ...
+    def with_values(self, values: Mapping[str, float]) -> "Scenario":
+        """A copy with values at key paths (`flight.accel_m_s2`, `vehicle.segment[2].section.wall_m`)."""
+    def self_contained_text(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def path(self) -> str: ...
+    @property
+    def text(self) -> str: ...
+    @property
+    def modes(self) -> int: ...
+    @property
+    def t_end_s(self) -> float: ...
+
+class Model:
+    """A structural model built once; modes() and matrices() at many flight states reuse it."""
+
+    def __init__(self, scenario: Optional[Scenario] = None, modes: Optional[int] = None, basis: Optional[str] = None) -> None: ...
+    def modes(
+        self,
+        mach: Optional[float] = None,
+        speed_m_s: Optional[float] = None,
+        accel_m_s2: float = 0.0,
+        fuel_kg_m: Optional[float] = None,
+        thermal_mach: Optional[float] = None,
+        speed_of_sound_m_s: float = 340.0,
+    ) -> Dict[str, Any]:
+        """Arrays by tracked mode: mode, kind, diagonal_hz, undamped_hz, frequency_hz,
+        growth_rate_1_s, damping_ratio; k_diagonal, m_diagonal; divergent, speed_m_s."""
+    def matrices(
+        self,
+        mach: Optional[float] = None,
+        speed_m_s: Optional[float] = None,
+        accel_m_s2: float = 0.0,
+        fuel_kg_m: Optional[float] = None,
+        thermal_mach: Optional[float] = None,
+        speed_of_sound_m_s: float = 340.0,
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """M, C, K (n x n)."""
+    @property
+    def dof(self) -> int: ...
+
+class RunResult:
+    summary: Dict[str, Any]
+    t: npt.NDArray[np.float64]
+    g: npt.NDArray[np.float64]
+    G: Optional[npt.NDArray[np.float64]]
+    mach: npt.NDArray[np.float64]
+    modes_t: npt.NDArray[np.float64]
+    frequency_hz: npt.NDArray[np.float64]
+    growth_rate_1_s: npt.NDArray[np.float64]
+    events: List[Dict[str, Any]]
+
+def modes(
+    scenario: Optional[Scenario] = None,
+    *,
+    mach: Optional[float] = None,
+    speed_m_s: Optional[float] = None,
+    accel_m_s2: float = 0.0,
+    fuel_kg_m: Optional[float] = None,
+    thermal_mach: Optional[float] = None,
+    modes: Optional[int] = None,
+    basis: Optional[str] = None,
+    speed_of_sound_m_s: float = 340.0,
+) -> Dict[str, Any]: ...
+def matrices(
+    scenario: Optional[Scenario] = None,
+    *,
+    mach: Optional[float] = None,
+    speed_m_s: Optional[float] = None,
+    accel_m_s2: float = 0.0,
+    fuel_kg_m: Optional[float] = None,
+    thermal_mach: Optional[float] = None,
+    modes: Optional[int] = None,
+    basis: Optional[str] = None,
+    speed_of_sound_m_s: float = 340.0,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def run(scenario: Scenario, *, until_s: Optional[float] = None, integrator: Optional[str] = None, every: int = 1) -> RunResult:
+    """Time-domain run without recordings. Releases the GIL; Ctrl-C raises KeyboardInterrupt."""

@@ -1,0 +1,768 @@
+//! `hyperbeam_sim`: hyperbeam from Python. Scenarios (loaded, changed by key path, pickled
+//! self-contained), frozen-time modes and matrices on a cached model, and time-domain runs
+//! returning numpy arrays; errors as `ScenarioError` / `NumericalError` with the CLI's
+//! messages. Runs release the GIL and stop on Ctrl-C (docs: python/README.md).
+
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, ToPyArray};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+use scenario::keys::BaseScenario;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::Duration;
+use structure::frozen::analyze_load;
+use structure::observer::{FlightObserver, ModesSample, ObserverError, ResponseSample, RunEvent};
+use structure::simulation::{IntegratorKind, MAX_MODES, RunStatus, Simulation};
+use structure::tracking::ModeTracker;
+use structure::{BasisKind, LoadState, StructuralModel};
+
+create_exception!(
+    hyperbeam_sim,
+    ScenarioError,
+    PyException,
+    "Bad input: the message names the file, the key and the allowed range, as the CLI's exit-2 message does."
+);
+create_exception!(
+    hyperbeam_sim,
+    NumericalError,
+    PyException,
+    "A run stopped by a numerical failure. Attributes: t_s, mach, speed_m_s and result (the RunResult up to the failure)."
+);
+
+/// The error and its causes, each cause added unless the text before holds it already (the
+/// CLI's `error:` line).
+fn message(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let c_text = c.to_string();
+        if !text.contains(&c_text) {
+            text.push_str(": ");
+            text.push_str(&c_text);
+        }
+        cause = c.source();
+    }
+    text
+}
+
+fn scenario_error(e: &(dyn std::error::Error + 'static)) -> PyErr {
+    ScenarioError::new_err(message(e))
+}
+
+/// A loaded, validated scenario (immutable; `with_values` makes a changed copy).
+#[pyclass(frozen, module = "hyperbeam_sim")]
+struct Scenario {
+    inner: Arc<scenario::Scenario>,
+}
+
+impl Scenario {
+    fn wrap(s: scenario::Scenario) -> Self {
+        Self { inner: Arc::new(s) }
+    }
+
+    /// The same scenario, parsed again (scenario::Scenario is not Clone).
+    fn reparse(&self) -> PyResult<scenario::Scenario> {
+        scenario::Scenario::from_text(self.inner.text.clone(), &self.inner.path)
+            .map_err(|e| scenario_error(&e))
+    }
+}
+
+#[pymethods]
+impl Scenario {
+    /// Read, parse and validate a scenario file.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        scenario::Scenario::load(&path)
+            .map(Self::wrap)
+            .map_err(|e| scenario_error(&e))
+    }
+
+    /// Parse and validate scenario `text`; relative paths in it are resolved against
+    /// `base_dir` (default: the working directory).
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir = None, name = "scenario"))]
+    fn from_text(text: String, base_dir: Option<PathBuf>, name: &str) -> PyResult<Self> {
+        let path = base_dir
+            .unwrap_or_else(|| PathBuf::from("."))
+            .join(format!("{name}.toml"));
+        scenario::Scenario::from_text(text, &path)
+            .map(Self::wrap)
+            .map_err(|e| scenario_error(&e))
+    }
+
+    /// A copy with `values` ({"flight.accel_m_s2": 400.0, "vehicle.segment[2].section.wall_m":
+    /// 0.05, …}) written at those keys: the key paths of study files.
+    fn with_values(&self, values: BTreeMap<String, f64>) -> PyResult<Self> {
+        let base = BaseScenario::new(self.reparse()?).map_err(|e| scenario_error(&e))?;
+        let mut keys = Vec::with_capacity(values.len());
+        for key in values.keys() {
+            let resolved = base.resolve(key).map_err(|m| {
+                ScenarioError::new_err(format!("{}: {m}", self.inner.path.display()))
+            })?;
+            keys.push(resolved);
+        }
+        let numbers: Vec<f64> = values.values().copied().collect();
+        base.case(&keys, &numbers)
+            .map(Self::wrap)
+            .map_err(|e| ScenarioError::new_err(e.to_string()))
+    }
+
+    /// The scenario as one TOML text needing no other file (vehicle and tables inline).
+    fn self_contained_text(&self) -> PyResult<String> {
+        let base = BaseScenario::new(self.reparse()?).map_err(|e| scenario_error(&e))?;
+        base.self_contained_text().map_err(|e| scenario_error(&e))
+    }
+
+    /// The file stem it was loaded from.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// The path it was loaded from.
+    #[getter]
+    fn path(&self) -> PathBuf {
+        self.inner.path.clone()
+    }
+
+    /// Its TOML text.
+    #[getter]
+    fn text(&self) -> String {
+        self.inner.text.clone()
+    }
+
+    /// Elastic modes of its time-domain run (`analysis.modes`).
+    #[getter]
+    fn modes(&self) -> usize {
+        self.inner.file.analysis.modes
+    }
+
+    /// Flight time (s).
+    #[getter]
+    fn t_end_s(&self) -> f64 {
+        self.inner.flight.t_end_s()
+    }
+
+    /// Pickles as self-contained data: a worker without the files rebuilds it.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let text = this.self_contained_text()?;
+        let rebuild = py
+            .import("hyperbeam_sim")?
+            .getattr("_scenario_from_state")?;
+        let state = (text, this.inner.name.clone()).into_pyobject(py)?;
+        PyTuple::new(py, [rebuild.into_any(), state.into_any()])
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario({:?}, {} modes, {:.3} s of flight)",
+            self.inner.name,
+            self.inner.file.analysis.modes,
+            self.inner.flight.t_end_s()
+        )
+    }
+}
+
+/// Rebuild a pickled scenario from its self-contained text.
+#[pyfunction]
+fn _scenario_from_state(text: String, name: String) -> PyResult<Scenario> {
+    scenario::Scenario::from_text(text, Path::new(&format!("{name}.toml")))
+        .map(Scenario::wrap)
+        .map_err(|e| scenario_error(&e))
+}
+
+/// A structural model (vehicle + basis + thermal profiles), built once: `modes` and
+/// `matrices` at many states reuse it.
+#[pyclass(frozen, module = "hyperbeam_sim")]
+struct Model {
+    model: StructuralModel,
+    /// Initial fuel per region (kg/m).
+    initial_fuel: Vec<f64>,
+    /// The scenario's flight, for thermal weights at a Mach.
+    scenario: Option<Arc<scenario::Scenario>>,
+}
+
+fn basis_kind(basis: Option<&str>) -> PyResult<Option<BasisKind>> {
+    match basis {
+        None => Ok(None),
+        Some("paper") => Ok(Some(BasisKind::Paper)),
+        Some("with_rigid_modes") => Ok(Some(BasisKind::WithRigidModes)),
+        Some(other) => Err(ScenarioError::new_err(format!(
+            "basis = {other:?}: must be \"paper\" or \"with_rigid_modes\""
+        ))),
+    }
+}
+
+fn check(name: &str, value: f64, lo: f64, hi: f64) -> PyResult<f64> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(ScenarioError::new_err(format!(
+            "{name} = {}: must be a number in [{}, {}]",
+            trajectory::compact(value),
+            trajectory::compact(lo),
+            trajectory::compact(hi)
+        )))
+    }
+}
+
+impl Model {
+    fn build(
+        scenario: Option<&Scenario>,
+        modes: Option<usize>,
+        basis: Option<&str>,
+    ) -> PyResult<Self> {
+        let kind = basis_kind(basis)?;
+        let (vehicle, mut config, profiles, default_modes, inner) = match scenario {
+            Some(s) => (
+                s.inner.vehicle.clone(),
+                s.inner.file.model.clone(),
+                s.inner.temperature_profiles(),
+                s.inner.file.analysis.modes,
+                Some(s.inner.clone()),
+            ),
+            None => (
+                structure::Vehicle::x51a(),
+                structure::ModelConfig::default(),
+                Vec::new(),
+                6,
+                None,
+            ),
+        };
+        if let Some(kind) = kind {
+            config.basis = kind;
+        }
+        let modes = modes.unwrap_or(default_modes);
+        if !(1..=MAX_MODES).contains(&modes) {
+            return Err(ScenarioError::new_err(format!(
+                "modes = {modes}: must be an integer in 1..={MAX_MODES}"
+            )));
+        }
+        Ok(Self {
+            initial_fuel: vehicle.initial_fuel_kg_m(),
+            model: StructuralModel::new(&vehicle, config.switches(), modes, profiles),
+            scenario: inner,
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn load(
+        &self,
+        mach: Option<f64>,
+        speed_m_s: Option<f64>,
+        accel_m_s2: f64,
+        fuel_kg_m: Option<f64>,
+        thermal_mach: Option<f64>,
+        speed_of_sound_m_s: f64,
+    ) -> PyResult<LoadState> {
+        let sound = check("speed_of_sound_m_s", speed_of_sound_m_s, 1.0, 1e4)?;
+        let speed = match (mach, speed_m_s) {
+            (Some(_), Some(_)) => {
+                return Err(ScenarioError::new_err("give mach or speed_m_s, not both"));
+            }
+            (Some(m), None) => check("mach", m, 0.0, 100.0)? * sound,
+            (None, Some(v)) => check("speed_m_s", v, 0.0, 1e5)?,
+            (None, None) => 0.0,
+        };
+        let fuel = match fuel_kg_m {
+            Some(f) => vec![check("fuel_kg_m", f, 0.0, 1e6)?; self.initial_fuel.len()],
+            None => self.initial_fuel.clone(),
+        };
+        let stations = self
+            .scenario
+            .as_ref()
+            .map_or(0, |s| s.flight.stations().len());
+        let thermal_weights = match (thermal_mach, &self.scenario) {
+            (Some(m), Some(s)) if stations > 0 => {
+                s.flight
+                    .thermal_weights_at_mach(check("thermal_mach", m, 0.0, 100.0)?)
+            }
+            (Some(_), _) => {
+                return Err(ScenarioError::new_err(
+                    "thermal_mach needs a scenario with thermal tables ([flight.thermal] mode = \"tables\")",
+                ));
+            }
+            (None, _) => vec![0.0; stations],
+        };
+        Ok(LoadState {
+            speed_m_s: speed,
+            accel_m_s2: check("accel_m_s2", accel_m_s2, -1e5, 1e5)?,
+            fuel_kg_m: fuel,
+            thermal_weights,
+        })
+    }
+}
+
+#[pymethods]
+impl Model {
+    /// The model of `scenario` (its vehicle, model switches, heating profiles and
+    /// `analysis.modes`), or of the default vehicle; `modes` and `basis` ("paper",
+    /// "with_rigid_modes") override.
+    #[new]
+    #[pyo3(signature = (scenario = None, modes = None, basis = None))]
+    fn new(
+        scenario: Option<PyRef<'_, Scenario>>,
+        modes: Option<usize>,
+        basis: Option<&str>,
+    ) -> PyResult<Self> {
+        Self::build(scenario.as_deref(), modes, basis)
+    }
+
+    /// Frozen-time modes at one flight state: a dict of numpy arrays by tracked mode.
+    #[pyo3(signature = (mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, speed_of_sound_m_s = 340.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn modes<'py>(
+        &self,
+        py: Python<'py>,
+        mach: Option<f64>,
+        speed_m_s: Option<f64>,
+        accel_m_s2: f64,
+        fuel_kg_m: Option<f64>,
+        thermal_mach: Option<f64>,
+        speed_of_sound_m_s: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let load = self.load(
+            mach,
+            speed_m_s,
+            accel_m_s2,
+            fuel_kg_m,
+            thermal_mach,
+            speed_of_sound_m_s,
+        )?;
+        let frozen = py
+            .detach(|| analyze_load(&self.model, &load, 0.0))
+            .map_err(|e| NumericalError::new_err(message(&e)))?;
+        let tracked = ModeTracker::new().track(&frozen, self.model.basis().rigid_count());
+        let out = PyDict::new(py);
+        let column = |f: fn(&structure::tracking::TrackedMode) -> f64| {
+            tracked.iter().map(f).collect::<Vec<f64>>()
+        };
+        out.set_item(
+            "mode",
+            tracked
+                .iter()
+                .map(|m| m.mode as i64)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
+        out.set_item(
+            "kind",
+            tracked
+                .iter()
+                .map(|m| match m.kind {
+                    structure::modal::ModeKind::Elastic => "elastic",
+                    structure::modal::ModeKind::Rigid => "rigid",
+                })
+                .collect::<Vec<_>>(),
+        )?;
+        out.set_item("diagonal_hz", column(|m| m.diagonal_hz).into_pyarray(py))?;
+        out.set_item("undamped_hz", column(|m| m.undamped_hz).into_pyarray(py))?;
+        out.set_item("frequency_hz", column(|m| m.frequency_hz).into_pyarray(py))?;
+        out.set_item(
+            "growth_rate_1_s",
+            column(|m| m.growth_rate_1_s).into_pyarray(py),
+        )?;
+        out.set_item(
+            "damping_ratio",
+            column(|m| m.damping_ratio).into_pyarray(py),
+        )?;
+        out.set_item("k_diagonal", frozen.k_diagonal.clone().into_pyarray(py))?;
+        out.set_item("m_diagonal", frozen.m_diagonal.clone().into_pyarray(py))?;
+        out.set_item("divergent", frozen.is_divergent())?;
+        out.set_item("speed_m_s", load.speed_m_s)?;
+        Ok(out)
+    }
+
+    /// M, C, K (numpy arrays, n×n) at one flight state.
+    #[pyo3(signature = (mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, speed_of_sound_m_s = 340.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn matrices<'py>(
+        &self,
+        py: Python<'py>,
+        mach: Option<f64>,
+        speed_m_s: Option<f64>,
+        accel_m_s2: f64,
+        fuel_kg_m: Option<f64>,
+        thermal_mach: Option<f64>,
+        speed_of_sound_m_s: f64,
+    ) -> PyResult<Matrices<'py>> {
+        let load = self.load(
+            mach,
+            speed_m_s,
+            accel_m_s2,
+            fuel_kg_m,
+            thermal_mach,
+            speed_of_sound_m_s,
+        )?;
+        let m = self.model.assemble(&load);
+        Ok((
+            m.mass.to_pyarray(py),
+            m.damping.to_pyarray(py),
+            m.stiffness.to_pyarray(py),
+        ))
+    }
+
+    /// Basis functions (rigid + elastic).
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+}
+
+/// M, C, K as numpy arrays.
+type Matrices<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
+/// A cached model's key (the scenario's address, modes, basis) and the model.
+type CachedModel = (usize, Option<usize>, Option<String>, Arc<Model>);
+
+/// The models built by the module-level `modes` and `matrices`, by (scenario, modes, basis):
+/// a sweep from Python builds each once.
+static MODELS: Mutex<Vec<CachedModel>> = Mutex::new(Vec::new());
+const CACHED_MODELS: usize = 8;
+
+fn cached_model(
+    scenario: Option<&Scenario>,
+    modes: Option<usize>,
+    basis: Option<&str>,
+) -> PyResult<Arc<Model>> {
+    // The scenario's identity: its shared data's address (kept alive by the cache entry).
+    let id = scenario.map_or(0, |s| Arc::as_ptr(&s.inner) as usize);
+    let basis_key = basis.map(str::to_string);
+    let mut cache = MODELS
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((_, _, _, model)) = cache
+        .iter()
+        .find(|(i, m, b, _)| *i == id && *m == modes && *b == basis_key)
+    {
+        return Ok(model.clone());
+    }
+    let model = Arc::new(Model::build(scenario, modes, basis)?);
+    if cache.len() >= CACHED_MODELS {
+        cache.remove(0);
+    }
+    cache.push((id, modes, basis_key, model.clone()));
+    Ok(model)
+}
+
+/// Frozen-time modes of `scenario` (or the default vehicle when None) at one flight state,
+/// on a cached model.
+#[pyfunction]
+#[pyo3(signature = (scenario = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
+#[allow(clippy::too_many_arguments)]
+fn modes<'py>(
+    py: Python<'py>,
+    scenario: Option<PyRef<'_, Scenario>>,
+    mach: Option<f64>,
+    speed_m_s: Option<f64>,
+    accel_m_s2: f64,
+    fuel_kg_m: Option<f64>,
+    thermal_mach: Option<f64>,
+    modes: Option<usize>,
+    basis: Option<&str>,
+    speed_of_sound_m_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    cached_model(scenario.as_deref(), modes, basis)?.modes(
+        py,
+        mach,
+        speed_m_s,
+        accel_m_s2,
+        fuel_kg_m,
+        thermal_mach,
+        speed_of_sound_m_s,
+    )
+}
+
+/// M, C, K of `scenario` (or the default vehicle) at one flight state, on a cached model.
+#[pyfunction]
+#[pyo3(signature = (scenario = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
+#[allow(clippy::too_many_arguments)]
+fn matrices<'py>(
+    py: Python<'py>,
+    scenario: Option<PyRef<'_, Scenario>>,
+    mach: Option<f64>,
+    speed_m_s: Option<f64>,
+    accel_m_s2: f64,
+    fuel_kg_m: Option<f64>,
+    thermal_mach: Option<f64>,
+    modes: Option<usize>,
+    basis: Option<&str>,
+    speed_of_sound_m_s: f64,
+) -> PyResult<Matrices<'py>> {
+    cached_model(scenario.as_deref(), modes, basis)?.matrices(
+        py,
+        mach,
+        speed_m_s,
+        accel_m_s2,
+        fuel_kg_m,
+        thermal_mach,
+        speed_of_sound_m_s,
+    )
+}
+
+/// What a run keeps: every `every`-th response sample and tracking instant, and the events.
+#[derive(Default)]
+struct Collector {
+    every: u64,
+    t: Vec<f64>,
+    g: Vec<f64>,
+    worst: Vec<f64>,
+    mach: Vec<f64>,
+    modes_t: Vec<f64>,
+    frequency_hz: Vec<Vec<f64>>,
+    growth_rate: Vec<Vec<f64>>,
+    events: Vec<RunEvent>,
+}
+
+impl FlightObserver for Collector {
+    fn response(&mut self, s: &ResponseSample<'_>) -> Result<(), ObserverError> {
+        if s.index.is_multiple_of(self.every) {
+            self.t.push(s.t_s);
+            self.g.push(s.log_growth);
+            self.worst.push(s.worst_case_log_growth.unwrap_or(f64::NAN));
+            self.mach.push(s.flight.mach);
+        }
+        Ok(())
+    }
+    fn modes(&mut self, s: &ModesSample<'_>) -> Result<(), ObserverError> {
+        if s.index.is_multiple_of(self.every) {
+            self.modes_t.push(s.t_s);
+            self.frequency_hz
+                .push(s.modes.iter().map(|m| m.frequency_hz).collect());
+            self.growth_rate
+                .push(s.modes.iter().map(|m| m.growth_rate_1_s).collect());
+        }
+        Ok(())
+    }
+    fn event(&mut self, e: &RunEvent) -> Result<(), ObserverError> {
+        self.events.push(e.clone());
+        Ok(())
+    }
+}
+
+/// A run's summary (the keys of `summary.json`) and its samples as numpy arrays.
+#[pyclass(frozen, module = "hyperbeam_sim")]
+struct RunResult {
+    /// summary.json's run keys (status, final_log_growth, onset, worst_case, …).
+    #[pyo3(get)]
+    summary: Py<PyAny>,
+    /// Output times (s).
+    #[pyo3(get)]
+    t: Py<PyAny>,
+    /// g(t) = ln ‖z(t)‖/‖z(0)‖.
+    #[pyo3(get)]
+    g: Py<PyAny>,
+    /// G(t) = ln σ_max Φ(t, 0) (None when analysis.worst_case is off).
+    #[pyo3(get, name = "G")]
+    worst: Py<PyAny>,
+    /// Mach at each output time.
+    #[pyo3(get)]
+    mach: Py<PyAny>,
+    /// Tracking instants (s).
+    #[pyo3(get)]
+    modes_t: Py<PyAny>,
+    /// ω/2π of each tracked mode (instants × modes, Hz).
+    #[pyo3(get)]
+    frequency_hz: Py<PyAny>,
+    /// σ of each tracked mode (instants × modes, 1/s).
+    #[pyo3(get)]
+    growth_rate_1_s: Py<PyAny>,
+    /// The events: dicts with t_s, mach, speed_m_s, kind, message.
+    #[pyo3(get)]
+    events: Py<PyAny>,
+}
+
+#[pymethods]
+impl RunResult {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let summary = self.summary.bind(py);
+        let get = |k: &str| {
+            summary
+                .get_item(k)
+                .map(|v| v.to_string())
+                .unwrap_or_default()
+        };
+        format!(
+            "RunResult(status={}, final_log_growth={})",
+            get("status"),
+            get("final_log_growth")
+        )
+    }
+}
+
+fn matrix<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let columns = rows.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = rows
+        .iter()
+        .flat_map(|r| {
+            r.iter()
+                .copied()
+                .chain(std::iter::repeat(f64::NAN))
+                .take(columns)
+        })
+        .collect();
+    flat.into_pyarray(py).reshape([rows.len(), columns])
+}
+
+/// Run `scenario` in the time domain (no recordings); `until_s` ends the flight early,
+/// `integrator` ("fast", "magnus", "reference") overrides the scenario's, `every` keeps every
+/// k-th sample. The GIL is released; Ctrl-C stops the run and raises KeyboardInterrupt.
+/// A numerical failure raises NumericalError (its .result holds the run up to then).
+#[pyfunction]
+#[pyo3(signature = (scenario, *, until_s = None, integrator = None, every = 1))]
+fn run(
+    py: Python<'_>,
+    scenario: PyRef<'_, Scenario>,
+    until_s: Option<f64>,
+    integrator: Option<&str>,
+    every: u64,
+) -> PyResult<RunResult> {
+    let inner = scenario.inner.clone();
+    let mut config = inner.file.analysis.clone();
+    if let Some(name) = integrator {
+        config.integrator = match name {
+            "fast" => IntegratorKind::Fast,
+            "magnus" => IntegratorKind::Magnus,
+            "reference" => IntegratorKind::Reference,
+            other => {
+                return Err(ScenarioError::new_err(format!(
+                    "integrator = {other:?}: must be \"fast\", \"magnus\" or \"reference\""
+                )));
+            }
+        };
+    }
+    if every == 0 {
+        return Err(ScenarioError::new_err("every = 0: must be an integer >= 1"));
+    }
+    let mut flight = inner.flight.clone();
+    if let Some(t) = until_s {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(ScenarioError::new_err(format!(
+                "until_s = {}: must be a number > 0",
+                trajectory::compact(t)
+            )));
+        }
+        if t < flight.t_end_s() {
+            flight = flight.with_end_s(t);
+        }
+    }
+    let cancel = Arc::new(AtomicBool::new(false));
+    let (sender, receiver) = mpsc::channel();
+    // Behind a mutex, so the GIL-free wait may borrow it (a Receiver is not Sync).
+    let receiver = Mutex::new(receiver);
+    let worker = {
+        let cancel = cancel.clone();
+        std::thread::spawn(move || {
+            let model = inner.model(Some(config.modes));
+            let mut collector = Collector {
+                every,
+                ..Collector::default()
+            };
+            let summary = Simulation::new(&model, &flight, &config)
+                .scenario(&inner.name, &inner.text)
+                .run(&mut collector, &cancel);
+            sender.send((summary, collector)).ok();
+        })
+    };
+    // Wait with the GIL released, taking it back every 50 ms to see a Ctrl-C.
+    let (summary, collector) = loop {
+        let wait = || {
+            receiver
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .recv_timeout(Duration::from_millis(50))
+        };
+        match py.detach(wait) {
+            Ok(done) => break done,
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(interrupt) = py.check_signals() {
+                    cancel.store(true, Ordering::SeqCst);
+                    py.detach(|| worker.join()).ok();
+                    return Err(interrupt);
+                }
+            }
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(PyException::new_err(
+                    "the run's thread ended without a result (a bug)",
+                ));
+            }
+        }
+    };
+    worker.join().ok();
+    let json = py.import("json")?;
+    let summary_text =
+        serde_json::to_string(&summary).map_err(|e| PyException::new_err(e.to_string()))?;
+    let events = PyList::empty(py);
+    for e in &collector.events {
+        let d = PyDict::new(py);
+        d.set_item("t_s", e.t_s)?;
+        d.set_item("mach", e.mach)?;
+        d.set_item("speed_m_s", e.speed_m_s)?;
+        d.set_item(
+            "kind",
+            serde_json::to_value(e.kind)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string)),
+        )?;
+        d.set_item("message", &e.message)?;
+        events.append(d)?;
+    }
+    let worst_case = summary.worst_case.is_some();
+    let result = RunResult {
+        summary: json.call_method1("loads", (summary_text,))?.unbind(),
+        t: PyArray1::from_vec(py, collector.t).into_any().unbind(),
+        g: PyArray1::from_vec(py, collector.g).into_any().unbind(),
+        worst: if worst_case {
+            PyArray1::from_vec(py, collector.worst).into_any().unbind()
+        } else {
+            py.None()
+        },
+        mach: PyArray1::from_vec(py, collector.mach).into_any().unbind(),
+        modes_t: PyArray1::from_vec(py, collector.modes_t)
+            .into_any()
+            .unbind(),
+        frequency_hz: matrix(py, &collector.frequency_hz)?.into_any().unbind(),
+        growth_rate_1_s: matrix(py, &collector.growth_rate)?.into_any().unbind(),
+        events: events.into_any().unbind(),
+    };
+    match summary.status {
+        RunStatus::Completed => Ok(result),
+        RunStatus::Interrupted => Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+            "run interrupted",
+        )),
+        RunStatus::Failed => {
+            let err = NumericalError::new_err(summary.error.clone().unwrap_or_default());
+            let value = err.value(py);
+            value.setattr("t_s", summary.t_end_s)?;
+            value.setattr("mach", summary.mach_end)?;
+            value.setattr("result", Py::new(py, result)?)?;
+            Err(err)
+        }
+    }
+}
+
+/// hyperbeam from Python.
+#[pymodule]
+fn hyperbeam_sim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("NumericalError", m.py().get_type::<NumericalError>())?;
+    m.add_class::<Scenario>()?;
+    m.add_class::<Model>()?;
+    m.add_class::<RunResult>()?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(matrices, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(_scenario_from_state, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,184 @@
+"""The Python package against the CLI: the same numbers, the same error messages; pickling,
+Dask, the GIL and Ctrl-C. Run by .ci/run in the test venv:
+HYPERBEAM_BIN=target/release/hyperbeam python -m pytest python/tests
+"""
+
+import json
+import os
+import pickle
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hyperbeam_sim as hb
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = os.environ.get("HYPERBEAM_BIN", str(ROOT / "target" / "release" / "hyperbeam"))
+SCENARIOS = sorted(p for p in (ROOT / "scenarios").glob("*.toml") if not p.name.endswith(".study.toml"))
+# The keys of summary.json that are the run's (the CLI adds scenario, files; wall_s is a clock).
+NOT_COMPARED = {"scenario", "files", "wall_s"}
+
+
+def cli(*args, check=True):
+    return subprocess.run([BIN, *args], capture_output=True, text=True, check=check)
+
+
+def cli_summary(scenario: Path, out: Path) -> dict:
+    cli("run", str(scenario), "--no-mcap", "--no-rrd", "--out", str(out))
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_every_committed_scenario_is_bit_identical_to_the_cli(tmp_path):
+    assert len(SCENARIOS) >= 6
+    for path in SCENARIOS:
+        expected = cli_summary(path, tmp_path / path.stem)
+        result = hb.run(hb.Scenario.load(path))
+        got = result.summary
+        assert set(got) == set(expected) - {"scenario", "files"}, path
+        for key in set(expected) - NOT_COMPARED:
+            # json.loads of the same shortest-round-trip text: equal floats are equal bits.
+            assert got[key] == expected[key], (path.name, key, got[key], expected[key])
+        assert result.t.shape == result.g.shape == result.mach.shape
+        assert result.g[-1] == expected["final_log_growth"]
+        assert result.frequency_hz.shape == (len(result.modes_t), got["modes"])
+        if expected["worst_case"] is not None:
+            # G(t) >= g(t) at every sample (docs/model.md §5).
+            assert np.all(result.G >= result.g - 1e-12)
+
+
+def test_bad_scenarios_raise_the_cli_message(tmp_path):
+    text = (ROOT / "scenarios/x51a-boost-ma6.toml").read_text().replace("\"../assets", f"\"{ROOT}/assets")
+    bad = tmp_path / "bad.toml"
+    assert "modes = 6" in text
+    bad.write_text(text.replace("modes = 6", "modes = 0"))
+    done = cli("run", str(bad), "--out", str(tmp_path / "o"), check=False)
+    assert done.returncode == 2
+    cli_message = done.stderr.strip().removeprefix("error: ")
+    with pytest.raises(hb.ScenarioError) as raised:
+        hb.Scenario.load(bad)
+    assert str(raised.value) == cli_message
+    assert "analysis.modes" in cli_message, cli_message
+    # A key path that does not exist, and a value out of range, through with_values.
+    good = hb.Scenario.load(ROOT / "scenarios/x51a-boost-ma6.toml")
+    with pytest.raises(hb.ScenarioError, match="no such key"):
+        good.with_values({"flight.nope": 1.0})
+    with pytest.raises(hb.ScenarioError, match=r"segment\[2\]\.section\.wall_m. = 0.5: must be in"):
+        good.with_values({"vehicle.segment[2].section.wall_m": 0.5})
+    with pytest.raises(hb.ScenarioError, match="must be a number in"):
+        hb.modes(good, mach=-1.0)
+
+
+def test_with_values_is_the_scenario_written_by_hand(tmp_path):
+    base = ROOT / "scenarios/x51a-boost-ma6.toml"
+    by_hand = tmp_path / "by-hand.toml"
+    by_hand.write_text(
+        base.read_text().replace("\"../assets", f"\"{ROOT}/assets").replace("accel_m_s2 = 200.0", "accel_m_s2 = 400.0")
+    )
+    changed = hb.Scenario.load(base).with_values({"flight.accel_m_s2": 400.0})
+    assert changed.t_end_s == pytest.approx(5.1, abs=1e-12)
+    a = hb.run(changed, until_s=1.0).summary
+    b = hb.run(hb.Scenario.load(by_hand), until_s=1.0).summary
+    for key in set(a) - NOT_COMPARED:
+        assert a[key] == b[key], key
+
+
+def test_a_pickled_scenario_needs_no_files(tmp_path):
+    # A copy of the scenario and its files, pickled, then the files removed.
+    work = tmp_path / "work"
+    shutil.copytree(ROOT / "scenarios", work / "scenarios")
+    shutil.copytree(ROOT / "assets", work / "assets", symlinks=False)
+    scenario = hb.Scenario.load(work / "scenarios/x51a-boost-ma6.toml")
+    data = pickle.dumps(scenario)
+    shutil.rmtree(work)
+    again = pickle.loads(data)
+    assert "[vehicle.inline]" in again.text or "inline" in again.text
+    a = hb.run(again, until_s=0.5).summary
+    b = hb.run(hb.Scenario.load(ROOT / "scenarios/x51a-boost-ma6.toml"), until_s=0.5).summary
+    for key in set(a) - NOT_COMPARED:
+        assert a[key] == b[key], key
+
+
+def test_modes_and_matrices_match_the_cli(tmp_path):
+    scenario = hb.Scenario.load(ROOT / "scenarios/x51a-boost-ma6.toml")
+    done = cli("modes", "--scenario", str(ROOT / "scenarios/x51a-boost-ma6.toml"), "--mach", "2", "--json")
+    expected = json.loads(done.stdout)
+    got = hb.modes(scenario, mach=2.0)
+    assert list(got["frequency_hz"]) == [m["frequency_hz"] for m in expected["modes"]]
+    assert list(got["k_diagonal"]) == expected["k_diagonal"]
+    m, c, k = hb.matrices(scenario, mach=2.0)
+    assert m.shape == c.shape == k.shape == (6, 6)
+    assert list(np.diag(k)) == expected["k_diagonal"]
+    # A cached model: the same object answers again, and a Model answers the same.
+    assert list(hb.Model(scenario).modes(mach=2.0)["frequency_hz"]) == list(got["frequency_hz"])
+
+
+def test_the_gil_is_released_during_a_run():
+    scenario = hb.Scenario.load(ROOT / "scenarios/x51a-boost-ma6.toml")
+    ticks = []
+    finished = threading.Event()
+
+    def count():
+        while not finished.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    start = time.perf_counter()
+    hb.run(scenario)
+    end = time.perf_counter()
+    finished.set()
+    counter.join()
+    during = [t for t in ticks if start < t < end]
+    # A held GIL would freeze the counter for the whole run (about 0.5 s); released, it ticks
+    # about once a millisecond. 50 ticks is a tenth of that.
+    assert len(during) > 50, (len(during), end - start)
+
+
+def test_ctrl_c_raises_keyboard_interrupt_during_a_run():
+    # In a child, so the SIGINT cannot reach pytest: a reference-integrator boost at 20 modes
+    # takes minutes; SIGINT after 0.5 s must end it with KeyboardInterrupt.
+    code = textwrap.dedent(
+        f"""
+        import os, signal, threading, time, hyperbeam_sim as hb
+        s = hb.Scenario.load({str(ROOT / 'scenarios/x51a-boost-ma6.toml')!r}).with_values({{"analysis.modes": 20}})
+        threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        start = time.perf_counter()
+        try:
+            hb.run(s, integrator="reference")
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted", time.perf_counter() - start)
+        """
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    words = done.stdout.split()
+    assert words and words[0] == "interrupted", done.stdout + done.stderr
+    # The bound is on a hang, not a measurement: the run alone would take minutes.
+    assert float(words[1]) < 30.0
+
+
+def test_dask_local_cluster_gives_the_serial_numbers():
+    distributed = pytest.importorskip("distributed")
+    base = hb.Scenario.load(ROOT / "scenarios/x51a-boost-ma6.toml")
+    scenarios = [base.with_values({"flight.accel_m_s2": a}) for a in np.linspace(150.0, 400.0, 8)]
+
+    def final_growth(s):
+        import hyperbeam_sim
+
+        r = hyperbeam_sim.run(s, until_s=1.0).summary
+        return r["final_log_growth"], r["steps"]
+
+    serial = [final_growth(s) for s in scenarios]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            parallel = client.gather(client.map(final_growth, scenarios))
+    assert parallel == serial
