@@ -16,6 +16,9 @@ class NumericalError(Exception):
 
     t_s: float
     mach: float
+    speed_m_s: Optional[float]
+    accel_m_s2: Optional[float]
+    fuel_kg_m: Optional[List[float]]
     result: "RunResult"
 
 class Scenario:
@@ -42,7 +45,10 @@ class Scenario:
 class Model:
     """A structural model built once; modes() and matrices() at many flight states reuse it."""
 
-    def __init__(self, scenario: Optional[Scenario] = None, modes: Optional[int] = None, basis: Optional[str] = None) -> None: ...
+    def __init__(
+        self, scenario_or_vehicle: Union[Scenario, str, PathLike, None] = None, modes: Optional[int] = None, basis: Optional[str] = None
+    ) -> None:
+        """A scenario's model, a vehicle file's (paper model switches), or the default vehicle's (None)."""
     def modes(
         self,
         mach: Optional[float] = None,
@@ -79,7 +85,7 @@ class RunResult:
     events: List[Dict[str, Any]]
 
 def modes(
-    scenario: Optional[Scenario] = None,
+    scenario_or_vehicle: Union[Scenario, str, PathLike, None] = None,
     *,
     mach: Optional[float] = None,
     speed_m_s: Optional[float] = None,
@@ -91,7 +97,7 @@ def modes(
     speed_of_sound_m_s: float = 340.0,
 ) -> Dict[str, Any]: ...
 def matrices(
-    scenario: Optional[Scenario] = None,
+    scenario_or_vehicle: Union[Scenario, str, PathLike, None] = None,
     *,
     mach: Optional[float] = None,
     speed_m_s: Optional[float] = None,
@@ -103,4 +109,5 @@ def matrices(
     speed_of_sound_m_s: float = 340.0,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def run(scenario: Scenario, *, until_s: Optional[float] = None, integrator: Optional[str] = None, every: int = 1) -> RunResult:
-    """Time-domain run without recordings. Releases the GIL; Ctrl-C raises KeyboardInterrupt."""
+    """Time-domain run without recordings. Releases the GIL; Ctrl-C raises KeyboardInterrupt;
+    a numerical failure raises NumericalError."""

@@ -30,7 +30,7 @@ create_exception!(
     hyperbeam_sim,
     NumericalError,
     PyException,
-    "A run stopped by a numerical failure. Attributes: t_s, mach, speed_m_s and result (the RunResult up to the failure)."
+    "A run stopped by a numerical failure. Attributes: t_s, mach, speed_m_s, accel_m_s2, fuel_kg_m (the flight state then) and result (the RunResult up to the failure)."
 );
 
 /// The error and its causes, each cause added unless the text before holds it already (the
@@ -212,28 +212,66 @@ fn check(name: &str, value: f64, lo: f64, hi: f64) -> PyResult<f64> {
     }
 }
 
+/// What a model is built from: a scenario, a vehicle file, or the default vehicle.
+enum Source {
+    Scenario(Arc<scenario::Scenario>),
+    Vehicle(PathBuf),
+    Default,
+}
+
+impl Source {
+    /// A `Scenario`, a vehicle file's path (str or os.PathLike), or None.
+    fn of(object: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let Some(object) = object.filter(|o| !o.is_none()) else {
+            return Ok(Self::Default);
+        };
+        if let Ok(scenario) = object.cast::<Scenario>() {
+            return Ok(Self::Scenario(scenario.get().inner.clone()));
+        }
+        let path: PathBuf = object.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(
+                "expected a Scenario, a vehicle file's path or None (the default vehicle)",
+            )
+        })?;
+        Ok(Self::Vehicle(path))
+    }
+
+    /// The cache's key of this source.
+    fn key(&self) -> String {
+        match self {
+            Self::Scenario(s) => format!("scenario@{:p}", Arc::as_ptr(s)),
+            Self::Vehicle(path) => format!("vehicle:{}", path.display()),
+            Self::Default => "default".into(),
+        }
+    }
+}
+
 impl Model {
-    fn build(
-        scenario: Option<&Scenario>,
-        modes: Option<usize>,
-        basis: Option<&str>,
-    ) -> PyResult<Self> {
+    fn build(source: &Source, modes: Option<usize>, basis: Option<&str>) -> PyResult<Self> {
         let kind = basis_kind(basis)?;
-        let (vehicle, mut config, profiles, default_modes, inner) = match scenario {
-            Some(s) => (
-                s.inner.vehicle.clone(),
-                s.inner.file.model.clone(),
-                s.inner.temperature_profiles(),
-                s.inner.file.analysis.modes,
-                Some(s.inner.clone()),
-            ),
-            None => (
-                structure::Vehicle::x51a(),
+        let default = || {
+            (
                 structure::ModelConfig::default(),
                 Vec::new(),
                 6,
-                None,
+                None::<Arc<scenario::Scenario>>,
+            )
+        };
+        let (vehicle, (mut config, profiles, default_modes, inner)) = match source {
+            Source::Scenario(s) => (
+                s.vehicle.clone(),
+                (
+                    s.file.model.clone(),
+                    s.temperature_profiles(),
+                    s.file.analysis.modes,
+                    Some(s.clone()),
+                ),
             ),
+            Source::Vehicle(path) => (
+                structure::Vehicle::from_file(path).map_err(|e| scenario_error(&e))?,
+                default(),
+            ),
+            Source::Default => (structure::Vehicle::x51a(), default()),
         };
         if let Some(kind) = kind {
             config.basis = kind;
@@ -301,17 +339,17 @@ impl Model {
 
 #[pymethods]
 impl Model {
-    /// The model of `scenario` (its vehicle, model switches, heating profiles and
-    /// `analysis.modes`), or of the default vehicle; `modes` and `basis` ("paper",
-    /// "with_rigid_modes") override.
+    /// The model of a scenario (its vehicle, model switches, heating profiles and
+    /// `analysis.modes`), of a vehicle file, or of the default vehicle (None); `modes` and
+    /// `basis` ("paper", "with_rigid_modes") override.
     #[new]
-    #[pyo3(signature = (scenario = None, modes = None, basis = None))]
+    #[pyo3(signature = (scenario_or_vehicle = None, modes = None, basis = None))]
     fn new(
-        scenario: Option<PyRef<'_, Scenario>>,
+        scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
         modes: Option<usize>,
         basis: Option<&str>,
     ) -> PyResult<Self> {
-        Self::build(scenario.as_deref(), modes, basis)
+        Self::build(&Source::of(scenario_or_vehicle)?, modes, basis)
     }
 
     /// Frozen-time modes at one flight state: a dict of numpy arrays by tracked mode.
@@ -422,47 +460,47 @@ type Matrices<'py> = (
     Bound<'py, PyArray2<f64>>,
 );
 
-/// A cached model's key (the scenario's address, modes, basis) and the model.
-type CachedModel = (usize, Option<usize>, Option<String>, Arc<Model>);
+/// A cached model's key (its source, modes, basis) and the model.
+type CachedModel = (String, Option<usize>, Option<String>, Arc<Model>);
 
-/// The models built by the module-level `modes` and `matrices`, by (scenario, modes, basis):
+/// The models built by the module-level `modes` and `matrices`, by (source, modes, basis):
 /// a sweep from Python builds each once.
 static MODELS: Mutex<Vec<CachedModel>> = Mutex::new(Vec::new());
 const CACHED_MODELS: usize = 8;
 
 fn cached_model(
-    scenario: Option<&Scenario>,
+    object: Option<&Bound<'_, PyAny>>,
     modes: Option<usize>,
     basis: Option<&str>,
 ) -> PyResult<Arc<Model>> {
-    // The scenario's identity: its shared data's address (kept alive by the cache entry).
-    let id = scenario.map_or(0, |s| Arc::as_ptr(&s.inner) as usize);
-    let basis_key = basis.map(str::to_string);
+    let source = Source::of(object)?;
+    let (key, basis_key) = (source.key(), basis.map(str::to_string));
     let mut cache = MODELS
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
-    if let Some((_, _, _, model)) = cache
+    if let Some((.., model)) = cache
         .iter()
-        .find(|(i, m, b, _)| *i == id && *m == modes && *b == basis_key)
+        .find(|(s, m, b, _)| *s == key && *m == modes && *b == basis_key)
     {
         return Ok(model.clone());
     }
-    let model = Arc::new(Model::build(scenario, modes, basis)?);
+    // A scenario's model keeps its data alive: its address is not reused while cached.
+    let model = Arc::new(Model::build(&source, modes, basis)?);
     if cache.len() >= CACHED_MODELS {
         cache.remove(0);
     }
-    cache.push((id, modes, basis_key, model.clone()));
+    cache.push((key, modes, basis_key, model.clone()));
     Ok(model)
 }
 
-/// Frozen-time modes of `scenario` (or the default vehicle when None) at one flight state,
-/// on a cached model.
+/// Frozen-time modes of a scenario, a vehicle file or the default vehicle (None) at one
+/// flight state, on a cached model.
 #[pyfunction]
-#[pyo3(signature = (scenario = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
+#[pyo3(signature = (scenario_or_vehicle = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
 #[allow(clippy::too_many_arguments)]
 fn modes<'py>(
     py: Python<'py>,
-    scenario: Option<PyRef<'_, Scenario>>,
+    scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
     mach: Option<f64>,
     speed_m_s: Option<f64>,
     accel_m_s2: f64,
@@ -472,7 +510,7 @@ fn modes<'py>(
     basis: Option<&str>,
     speed_of_sound_m_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    cached_model(scenario.as_deref(), modes, basis)?.modes(
+    cached_model(scenario_or_vehicle, modes, basis)?.modes(
         py,
         mach,
         speed_m_s,
@@ -483,13 +521,14 @@ fn modes<'py>(
     )
 }
 
-/// M, C, K of `scenario` (or the default vehicle) at one flight state, on a cached model.
+/// M, C, K of a scenario, a vehicle file or the default vehicle (None) at one flight state,
+/// on a cached model.
 #[pyfunction]
-#[pyo3(signature = (scenario = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
+#[pyo3(signature = (scenario_or_vehicle = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
 #[allow(clippy::too_many_arguments)]
 fn matrices<'py>(
     py: Python<'py>,
-    scenario: Option<PyRef<'_, Scenario>>,
+    scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
     mach: Option<f64>,
     speed_m_s: Option<f64>,
     accel_m_s2: f64,
@@ -499,7 +538,7 @@ fn matrices<'py>(
     basis: Option<&str>,
     speed_of_sound_m_s: f64,
 ) -> PyResult<Matrices<'py>> {
-    cached_model(scenario.as_deref(), modes, basis)?.matrices(
+    cached_model(scenario_or_vehicle, modes, basis)?.matrices(
         py,
         mach,
         speed_m_s,
@@ -656,6 +695,13 @@ fn run(
             flight = flight.with_end_s(t);
         }
     }
+    // The CLI's testing hook (HYPERBEAM_INJECT_FAULT=<kind>@<t_s>), for the failure paths.
+    let fault = match std::env::var(structure::InjectedFault::VARIABLE) {
+        Ok(text) => Some(text.parse::<structure::InjectedFault>().map_err(|e| {
+            ScenarioError::new_err(format!("{}: {e}", structure::InjectedFault::VARIABLE))
+        })?),
+        Err(_) => None,
+    };
     let cancel = Arc::new(AtomicBool::new(false));
     let (sender, receiver) = mpsc::channel();
     // Behind a mutex, so the GIL-free wait may borrow it (a Receiver is not Sync).
@@ -670,12 +716,14 @@ fn run(
             };
             let summary = Simulation::new(&model, &flight, &config)
                 .scenario(&inner.name, &inner.text)
+                .fault(fault)
                 .run(&mut collector, &cancel);
-            sender.send((summary, collector)).ok();
+            let state = flight.integrator().state_at(summary.t_end_s).ok();
+            sender.send((summary, collector, state)).ok();
         })
     };
     // Wait with the GIL released, taking it back every 50 ms to see a Ctrl-C.
-    let (summary, collector) = loop {
+    let (summary, collector, state) = loop {
         let wait = || {
             receiver
                 .lock()
@@ -745,6 +793,9 @@ fn run(
             let value = err.value(py);
             value.setattr("t_s", summary.t_end_s)?;
             value.setattr("mach", summary.mach_end)?;
+            value.setattr("speed_m_s", state.as_ref().map(|f| f.speed_m_s))?;
+            value.setattr("accel_m_s2", state.as_ref().map(|f| f.accel_m_s2))?;
+            value.setattr("fuel_kg_m", state.map(|f| f.fuel_kg_m))?;
             value.setattr("result", Py::new(py, result)?)?;
             Err(err)
         }

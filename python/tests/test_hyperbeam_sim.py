@@ -120,6 +120,43 @@ def test_modes_and_matrices_match_the_cli(tmp_path):
     assert list(hb.Model(scenario).modes(mach=2.0)["frequency_hz"]) == list(got["frequency_hz"])
 
 
+def test_a_vehicle_file_and_the_default_vehicle_give_the_same_modes():
+    by_file = hb.modes(str(ROOT / "assets/vehicles/x51a.toml"), mach=3.0)
+    default = hb.modes(None, mach=3.0)
+    assert list(by_file["frequency_hz"]) == list(default["frequency_hz"])
+    with pytest.raises(hb.ScenarioError, match="nowhere.toml"):
+        hb.modes(str(ROOT / "nowhere.toml"), mach=3.0)
+    with pytest.raises(TypeError):
+        hb.modes(3.0, mach=3.0)
+
+
+def test_a_numerical_failure_raises_with_the_flight_state(tmp_path):
+    # The CLI's testing hook: K(n, n) becomes NaN from t = 0.3 s on.
+    path = ROOT / "scenarios/x51a-boost-ma6.toml"
+    env = dict(os.environ, HYPERBEAM_INJECT_FAULT="nonfinite@0.3")
+    done = subprocess.run(
+        [BIN, "run", str(path), "--no-mcap", "--no-rrd", "--out", str(tmp_path)], env=env, capture_output=True, text=True
+    )
+    assert done.returncode == 1
+    expected = json.loads((tmp_path / "summary.json").read_text())
+    code = textwrap.dedent(
+        f"""
+        import json, hyperbeam_sim as hb
+        try:
+            hb.run(hb.Scenario.load({str(path)!r}))
+        except hb.NumericalError as e:
+            print(json.dumps([str(e), e.t_s, e.mach, e.speed_m_s, e.result.summary["status"], float(e.result.t[-1])]))
+        """
+    )
+    got = json.loads(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout)
+    message, t_s, mach, speed, status, last_sample = got
+    assert message == expected["error"]
+    assert (t_s, mach, status) == (expected["t_end_s"], expected["mach_end"], "failed")
+    assert speed == pytest.approx(mach * 340.0, rel=1e-12)
+    # The samples up to the failure are kept: the last one at or just before it.
+    assert 0.29 <= last_sample <= t_s
+
+
 def test_the_gil_is_released_during_a_run():
     scenario = hb.Scenario.load(ROOT / "scenarios/x51a-boost-ma6.toml")
     ticks = []
