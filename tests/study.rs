@@ -680,6 +680,48 @@ fn an_output_failure_of_a_case_stops_the_study_and_resume_finishes_it() {
 }
 
 #[test]
+fn record_full_writes_each_case_recordings_under_their_final_names() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.3);
+    let study = study_file(
+        dir.path(),
+        "full.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [200.0, 400.0]\n[output]\nrecord = \"full\"\n",
+    );
+    let out = dir.path().join("out");
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    for k in 0..2 {
+        let case = out.join(format!("cases/{k:06}"));
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(case.join("summary.json")).expect("summary"),
+        )
+        .expect("json");
+        let files: Vec<&str> = summary["files"]
+            .as_array()
+            .expect("files")
+            .iter()
+            .map(|f| f.as_str().expect("a path"))
+            .collect();
+        assert_eq!(files.len(), 2, "{files:?}");
+        for name in ["flight.mcap", "flight.rrd"] {
+            let path = case.join(name);
+            assert!(files.contains(&path.to_str().expect("utf-8")), "{files:?}");
+            assert!(std::fs::metadata(&path).expect(name).len() > 0);
+            assert!(!case.join(format!("{name}.partial")).exists());
+        }
+        // The MCAP file is complete: it ends with the magic (MCAP spec, "File structure").
+        let mcap = std::fs::read(case.join("flight.mcap")).expect("mcap");
+        assert_eq!(&mcap[mcap.len() - 8..], b"\x89MCAP0\r\n");
+    }
+}
+
+#[test]
 fn a_sampled_integer_key_takes_whole_values() {
     let dir = tempfile::tempdir().expect("tempdir");
     base_scenario(dir.path(), 0.3);
