@@ -38,6 +38,17 @@ fn base_scenario(dir: &Path, end_mach: f64) -> PathBuf {
     path
 }
 
+/// `hyperbeam study STUDY --out OUT`, which must succeed.
+fn run_study(study: &Path, out: &Path) {
+    let o = hyperbeam(&[
+        "study",
+        study.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+}
+
 fn study_file(dir: &Path, name: &str, body: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, format!("scenario = \"base.toml\"\n{body}")).expect("write study");
@@ -689,13 +700,7 @@ fn record_full_writes_each_case_recordings_under_their_final_names() {
         "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [200.0, 400.0]\n[output]\nrecord = \"full\"\n",
     );
     let out = dir.path().join("out");
-    let o = hyperbeam(&[
-        "study",
-        study.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    run_study(&study, &out);
     for k in 0..2 {
         let case = out.join(format!("cases/{k:06}"));
         let summary: serde_json::Value = serde_json::from_str(
@@ -731,13 +736,7 @@ fn a_sampled_integer_key_takes_whole_values() {
         "[sampling]\nmethod = \"latin_hypercube\"\nsamples = 4\n[[parameter]]\nkey = \"analysis.modes\"\ndistribution = { uniform = [2.0, 7.0] }\n",
     );
     let out = dir.path().join("out");
-    let o = hyperbeam(&[
-        "study",
-        study.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    run_study(&study, &out);
     let modes: Vec<String> = csv_rows(&out.join("cases.csv"))
         .iter()
         .map(|r| r["analysis.modes"].clone())

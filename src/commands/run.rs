@@ -199,7 +199,8 @@ pub struct Executed {
 }
 
 /// Run `scenario` (its `model` along `flight`, with `config`), recording as `request` says,
-/// and write `summary.json`; `cancel` stops it at the next output sample.
+/// and write `summary.json` into `request.out` (which the caller has checked with
+/// `ensure_writable_dir`); `cancel` stops it at the next output sample.
 pub fn execute(
     scenario: &Scenario,
     model: &StructuralModel,
@@ -209,7 +210,6 @@ pub fn execute(
     cancel: &AtomicBool,
 ) -> Result<Executed> {
     let out = request.out;
-    ensure_writable_dir(out)?;
     let options = &scenario.recording;
 
     // Recordings are written under `.partial` names and renamed when complete, so a run

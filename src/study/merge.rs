@@ -36,21 +36,17 @@ pub fn merge(dir: &Path) -> Result<ExitCode> {
         let shard = manifest
             .shard
             .ok_or_else(|| fail(format!("{name}: not a shard's manifest (no shard)")))?;
-        if let Some((first, _)) = manifests.values().next() {
+        if let Some((first, first_shard)) = manifests.values().next() {
             if first.study_sha256 != manifest.study_sha256 {
                 return Err(fail(format!(
                     "{name} is of another study (hash {}) than the other shards ({})",
                     manifest.study_sha256, first.study_sha256
                 )));
             }
-            if let Some((_, other)) = manifests
-                .values()
-                .next()
-                .filter(|(_, s)| s.count != shard.count)
-            {
+            if first_shard.count != shard.count {
                 return Err(fail(format!(
                     "{name} is shard {}/{}, the others are of {} shards",
-                    shard.index, shard.count, other.count
+                    shard.index, shard.count, first_shard.count
                 )));
             }
         }

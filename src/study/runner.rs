@@ -434,6 +434,7 @@ fn run_case(
             return Ok(CaseRow::from_summary(case, values.clone(), &summary, None));
         }
         let case_dir = dir.join("cases").join(format!("{case:06}"));
+        ensure_writable_dir(&case_dir).map_err(|e| CaseFailure::Output(e.into()))?;
         let request = RunRequest {
             out: &case_dir,
             mcap: record == Record::Full,
@@ -503,25 +504,35 @@ fn write_part(
         source,
     })?;
     batch.sort_by_key(|r| r.case);
-    write_atomically(&layout.part(*next), &columns.parquet(batch, hash)?)?;
-    batch.clear();
-    *next += 1;
+    write_run(layout, columns, batch.drain(..).map(Ok), hash, next)?;
     let parts = layout.parts()?;
     if parts.len() > MAX_PARTS {
         let runs = parts
             .iter()
             .map(|(_, p)| columns.reader(p, hash))
             .collect::<Result<Vec<_>>>()?;
-        let mut writer = TableWriter::create(columns, &layout.part(*next), None, hash, false)?;
-        for row in merge_sorted(runs) {
-            writer.push(row?)?;
-        }
-        writer.finish()?;
-        *next += 1;
+        write_run(layout, columns, merge_sorted(runs), hash, next)?;
         for (_, part) in parts {
             std::fs::remove_file(&part).ok();
         }
     }
+    Ok(())
+}
+
+/// `rows` (sorted by case) as part `next`, which then moves on: uncompressed, committed whole.
+fn write_run(
+    layout: &Layout,
+    columns: &Columns,
+    rows: impl Iterator<Item = Result<CaseRow>>,
+    hash: &str,
+    next: &mut u64,
+) -> Result<()> {
+    let mut writer = TableWriter::create(columns, &layout.part(*next), None, hash, false)?;
+    for row in rows {
+        writer.push(row?)?;
+    }
+    writer.finish()?;
+    *next += 1;
     Ok(())
 }
 

@@ -210,8 +210,10 @@ impl Columns {
             .build()
     }
 
-    /// `rows` as an uncompressed Parquet file (a part), tagged with the study's hash.
-    pub fn parquet(&self, rows: &[CaseRow], study_sha256: &str) -> Result<Vec<u8>> {
+    /// `rows` as an uncompressed Parquet file, tagged with the study's hash (the tests' way to
+    /// write one; the study streams through [`TableWriter`]).
+    #[cfg(test)]
+    fn parquet(&self, rows: &[CaseRow], study_sha256: &str) -> Result<Vec<u8>> {
         let mut bytes = Vec::new();
         let batch = self.batch(rows)?;
         let properties = Self::properties(study_sha256, Compression::UNCOMPRESSED);
@@ -258,28 +260,9 @@ impl Columns {
     }
 
     fn rows_of(&self, batch: &RecordBatch) -> Result<Vec<CaseRow>> {
-        let column = |i: usize| batch.column(i);
-        let ints = |i: usize| {
-            column(i)
-                .as_any()
-                .downcast_ref::<Int64Array>()
-                .context("an integer column is not Int64")
-                .cloned()
-        };
-        let floats = |i: usize| {
-            column(i)
-                .as_any()
-                .downcast_ref::<Float64Array>()
-                .context("a float column is not Float64")
-                .cloned()
-        };
-        let strings = |i: usize| {
-            column(i)
-                .as_any()
-                .downcast_ref::<StringArray>()
-                .context("a text column is not Utf8")
-                .cloned()
-        };
+        let ints = |i| typed::<Int64Array>(batch, i, "Int64");
+        let floats = |i| typed::<Float64Array>(batch, i, "Float64");
+        let strings = |i| typed::<StringArray>(batch, i, "Utf8");
         let optional = |a: &Float64Array, r: usize| (!a.is_null(r)).then(|| a.value(r));
         let p = self.parameters.len();
         let case = ints(0)?;
@@ -541,6 +524,16 @@ fn write_error(path: &Path, source: std::io::Error) -> anyhow::Error {
         source,
     }
     .into()
+}
+
+/// Column `i` of `batch` as the array type `A` (named `what` in the error).
+fn typed<A: Array + Clone + 'static>(batch: &RecordBatch, i: usize, what: &str) -> Result<A> {
+    batch
+        .column(i)
+        .as_any()
+        .downcast_ref::<A>()
+        .cloned()
+        .with_context(|| format!("column {i} is not {what}"))
 }
 
 /// A CSV cell: quoted (with doubled quotes) when it holds a comma, a quote or a line break.
