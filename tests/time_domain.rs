@@ -120,6 +120,65 @@ fn fast_matches_reference_on_the_boost() {
     assert!(onset < 1e-3, "onset differs by {onset} s\n{table}");
 }
 
+/// Fast vs reference at 20 modes (ω_max ≈ 2π·37 kHz: a fast step spans 230 of its periods)
+/// on the boost's first second: g within 1e-4 at every output sample, the issue's requirement,
+/// and the onset within one output interval. The fast integrator refines its eigenbasis from
+/// step to step (docs/model.md §5), so this also judges the refinement at a size where the
+/// gaps between eigenvalues are small against ‖A_z‖. About a minute (the reference takes
+/// 500 000 steps).
+#[test]
+fn fast_matches_reference_at_20_modes_on_the_first_second() {
+    let scenario = boost();
+    let twenty = |c: &mut structure::simulation::AnalysisConfig| {
+        c.modes = 20;
+        c.worst_case = false;
+    };
+    let (reference, ref_samples) = run_collect(&scenario, Some(1.0), |c| {
+        twenty(c);
+        c.integrator = IntegratorKind::Reference;
+    });
+    let (fast, samples) = run_collect(&scenario, Some(1.0), twenty);
+    for (name, s) in [("reference", &reference), ("fast", &fast)] {
+        assert_eq!(s.status, RunStatus::Completed, "{name}: {:?}", s.error);
+    }
+    let diff = max_g_difference(&samples, &ref_samples);
+    let onset = (fast.onset.expect("onset").time_s - reference.onset.expect("onset").time_s).abs();
+    eprintln!(
+        "20 modes, 1 s: g fast {:.6}, reference {:.6}, max |g_fast - g_ref| = {diff:.3e}, onset \
+         difference {onset:.2e} s; fast steps {}, reference steps {}",
+        fast.final_log_growth, reference.final_log_growth, fast.steps, reference.steps
+    );
+    assert!(diff < 1e-4, "g differs by {diff:e}");
+    assert!(onset < 1e-3, "onset differs by {onset} s");
+}
+
+/// The fast integrator against Magnus alone (an independent method: fourth order, its own step
+/// control, no eigenbasis) over the whole boost at 6 modes, both at their default tolerance:
+/// g within 5e-5 at every output sample. Measured 2026-12-15: max |Δg| = 1.26e-5 (g_end
+/// 3676.3398535 and 3676.3398530), so the bound is 4× the agreement of the two methods, a
+/// regression guard well inside the issue's 1e-4. It guards the eigenbasis carried from step
+/// to step (docs/model.md §5): with the Newton step left out (the old basis kept, its whole
+/// drift in R) max |Δg| is 1.19e-4, which the 1 s comparisons with Dop853 above do not see.
+#[test]
+fn fast_matches_magnus_on_the_whole_boost() {
+    let scenario = boost();
+    let without_worst_case = |c: &mut structure::simulation::AnalysisConfig| c.worst_case = false;
+    let (magnus, magnus_samples) = run_collect(&scenario, None, |c| {
+        without_worst_case(c);
+        c.integrator = IntegratorKind::Magnus;
+    });
+    let (fast, samples) = run_collect(&scenario, None, without_worst_case);
+    for (name, s) in [("magnus", &magnus), ("fast", &fast)] {
+        assert_eq!(s.status, RunStatus::Completed, "{name}: {:?}", s.error);
+    }
+    let diff = max_g_difference(&samples, &magnus_samples);
+    eprintln!(
+        "whole boost, 6 modes: g_end fast {:.7}, Magnus {:.7}, max |Δg| = {diff:.2e}",
+        fast.final_log_growth, magnus.final_log_growth
+    );
+    assert!(diff < 5e-5, "g differs by {diff:e}");
+}
+
 /// Samples of two runs paired by index, asserting equal counts and indices (a bare `zip`
 /// would stop silently at the shorter run), and the largest |g₁ − g₂| over all of them.
 fn max_g_difference(a: &[common::Sample], b: &[common::Sample]) -> f64 {

@@ -25,6 +25,7 @@ pub mod assembly;
 pub mod basis;
 pub mod dense;
 pub mod eigen;
+pub mod eigenbasis;
 pub mod error;
 pub mod expm;
 pub mod fault;

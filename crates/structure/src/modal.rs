@@ -11,6 +11,7 @@
 //! kinetic-energy share in the rigid coordinates; they never count as growth or divergence.
 
 use crate::assembly::SystemMatrices;
+use crate::eigenbasis::Eigenbasis;
 use crate::error::StructureError;
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -167,9 +168,13 @@ pub fn eigen_general(
 
 /// Modal assurance criterion |aᴴb|²/(‖a‖²‖b‖²) in [0, 1].
 pub fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
+    mac_with_norms(a, b, a.norm_squared() * b.norm_squared())
+}
+
+/// [`mac`] given ‖a‖²‖b‖² (`norms`).
+pub fn mac_with_norms(a: &DVector<C64>, b: &DVector<C64>, norms: f64) -> f64 {
     let num = a.dotc(b).norm_sqr();
-    let den = a.norm_squared() * b.norm_squared();
-    if den > 0.0 { num / den } else { 0.0 }
+    if norms > 0.0 { num / norms } else { 0.0 }
 }
 
 /// Frozen-time analysis of M q̈ + C q̇ + K q = 0 with `rigid_count` rigid functions first.
@@ -177,6 +182,70 @@ pub fn analyze(
     m: &SystemMatrices,
     rigid_count: usize,
     t_s: f64,
+) -> Result<FrozenModes, StructureError> {
+    analyze_from(m, rigid_count, t_s, &mut WarmStart::default())
+}
+
+/// The eigenbases of the last analysis along a flight, from which the next one's are refined
+/// ([`crate::eigenbasis`]) instead of solved afresh.
+#[derive(Clone, Default)]
+pub struct WarmStart {
+    undamped: Option<Eigenbasis>,
+    state: Option<Eigenbasis>,
+    /// Eigenproblems refined from the last analysis's basis.
+    pub refined: u64,
+    /// Eigenproblems solved afresh.
+    pub solved: u64,
+}
+
+/// Newton steps of a refinement until one with max|Eₖᵢ| ≤ this. The residual coupling after
+/// it is of order max|E|² relative to the gaps, so the eigenvectors are within 10⁻⁶ and the
+/// eigenvalues (second order in the coupling) within 10⁻¹² of the gaps. At the boost's 1 kHz
+/// tracking the first correction is about 10⁻⁴ (2n = 12 to 80): one step, eigenvalues at
+/// rounding.
+const REFINED_TO: f64 = 1e-3;
+
+/// Largest eigenproblem solved afresh at every analysis: the unblocked solver is cheaper than
+/// a refinement up to about this size (measured on the boost's tracking, 2026-12-15).
+const REFINE_ABOVE: usize = 12;
+
+/// Most Newton steps of a refinement (from a correction of 10⁻², 4 steps reach 10⁻³²).
+const REFINE_STEPS: usize = 4;
+
+impl WarmStart {
+    /// Eigenpairs of `a` (unit vectors) refined from `basis` when it converges there, by
+    /// [`eigen_general`] otherwise (and `basis` then restarts from them).
+    fn eigenpairs(
+        basis: &mut Option<Eigenbasis>,
+        a: &DMatrix<f64>,
+        t_s: f64,
+        counts: (&mut u64, &mut u64),
+    ) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
+        if a.nrows() <= REFINE_ABOVE {
+            // The unblocked solve is cheaper than a refinement at this size.
+            return eigen_general(a, t_s);
+        }
+        if let Some(b) = basis.as_mut()
+            && b.refine(a, REFINED_TO, REFINE_STEPS, t_s)
+        {
+            *counts.0 += 1;
+            let vectors = b.v.column_iter().map(|c| c.into_owned()).collect();
+            return Ok((b.values.clone(), vectors));
+        }
+        *counts.1 += 1;
+        let (values, vectors) = eigen_general(a, t_s)?;
+        *basis = Eigenbasis::from_pairs(&values, &vectors, t_s).ok();
+        Ok((values, vectors))
+    }
+}
+
+/// [`analyze`], with the eigenpairs refined from `warm` (the previous analysis of the same
+/// flight) where that converges; `warm` is left with this analysis's bases.
+pub fn analyze_from(
+    m: &SystemMatrices,
+    rigid_count: usize,
+    t_s: f64,
+    warm: &mut WarmStart,
 ) -> Result<FrozenModes, StructureError> {
     let n = m.mass.nrows();
     let k_diagonal: Vec<f64> = (0..n).map(|j| m.stiffness[(j, j)]).collect();
@@ -204,7 +273,12 @@ pub fn analyze(
     let minv_c = chol.solve(&m.damping);
     let participation = |shape: &DVector<C64>| rigid_participation(&m.mass, shape, rigid_count);
 
-    let (mu, vectors) = eigen_general(&minv_k, t_s)?;
+    let (mu, vectors) = WarmStart::eigenpairs(
+        &mut warm.undamped,
+        &minv_k,
+        t_s,
+        (&mut warm.refined, &mut warm.solved),
+    )?;
     let mut undamped: Vec<UndampedMode> = mu
         .into_iter()
         .zip(vectors)
@@ -232,7 +306,12 @@ pub fn analyze(
     state.view_mut((0, n), (n, n)).fill_with_identity();
     state.view_mut((n, 0), (n, n)).copy_from(&(-minv_k));
     state.view_mut((n, n), (n, n)).copy_from(&(-minv_c));
-    let (lambda, vectors) = eigen_general(&state, t_s)?;
+    let (lambda, vectors) = WarmStart::eigenpairs(
+        &mut warm.state,
+        &state,
+        t_s,
+        (&mut warm.refined, &mut warm.solved),
+    )?;
     let scale = lambda.iter().map(|l| l.norm()).fold(1.0, f64::max);
     let real_tol = 1e-10 * scale;
     let q_part = |v: &DVector<C64>| {

@@ -8,7 +8,7 @@
 //! of the match is reported as its quality. The full model and M⁻¹K are tracked separately; the
 //! diagonal metric belongs to basis function j by definition.
 
-use crate::modal::{C64, FrozenModes, ModeKind, mac};
+use crate::modal::{C64, FrozenModes, ModeKind, mac_with_norms};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -56,9 +56,23 @@ fn initial_order(kinds: &[ModeKind]) -> Vec<usize> {
 /// For each previous shape (by number), the index of its new mode, and the MAC of the match.
 fn assign(previous: &[DVector<C64>], new: &[DVector<C64>]) -> Vec<(usize, f64)> {
     let n = previous.len();
+    // MAC with the squared norms taken once per shape, not once per pair.
+    let squared = |shapes: &[DVector<C64>]| -> Vec<f64> {
+        shapes
+            .iter()
+            .map(|s| s.iter().map(|z| z.norm_sqr()).sum())
+            .collect()
+    };
+    let (previous_norms, new_norms) = (squared(previous), squared(new));
     let score: Vec<Vec<f64>> = previous
         .iter()
-        .map(|p| new.iter().map(|s| mac(p, s)).collect())
+        .zip(&previous_norms)
+        .map(|(p, &pn)| {
+            new.iter()
+                .zip(&new_norms)
+                .map(|(s, &sn)| mac_with_norms(p, s, pn * sn))
+                .collect()
+        })
         .collect();
     let cost: Vec<Vec<f64>> = score
         .iter()

@@ -15,6 +15,11 @@
 //! k equal steps, k doubled while some step's estimate exceeds the tolerance and halved when
 //! all are below 1/16 of it (the estimate scales as h⁴).
 //!
+//! The eigenbasis V, Λ of A₀ is the last step's, refined to c by one Newton step
+//! ([`crate::eigenbasis`]), with the coupling R = V⁻¹A₀V − Λ it leaves kept in Ω̃ through
+//! W₀(d) = ∫ e^{τd} dτ; a full eigen-solve where there is no basis or the refinement's
+//! correction is too large.
+//!
 //! Where the frozen eigenvectors are close to dependent (κ₁(V) > 10¹⁰: near a coalescence or
 //! a divergence, where A₀ is close to defective), the eigen-solve fails, or 2¹⁰ steps per
 //! interval do not meet the tolerance, the interval is integrated by fourth-order Magnus with
@@ -25,10 +30,8 @@ use super::magnus::Magnus;
 use super::response::{Response, StepCounts};
 use super::worst_case::{Propagator, normalise};
 use crate::dense::gemm;
+use crate::eigenbasis::{Eigenbasis, one_norm, product};
 use crate::error::StructureError;
-use crate::modal::eigen_general;
-use faer::linalg::solvers::{PartialPivLu, SolveCore};
-use faer::{Accum, Conj, MatMut, MatRef, Par};
 use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;
@@ -52,23 +55,31 @@ pub(super) struct EigenFrame {
     steps: Vec<DMatrix<f64>>,
     phi_next: DMatrix<f64>,
     z_next: DVector<f64>,
+    /// The eigenbasis of the last step's midpoint, refined to the next one.
+    basis: Option<Eigenbasis>,
+    /// That midpoint, while X̃₁ and X̃₂ in the frame are still the last step's.
+    last_midpoint: Option<f64>,
     frame: Frame,
     magnus: Magnus,
 }
 
 /// The complex buffers of one step's frame.
 struct Frame {
-    v: DMatrix<C64>,
-    v_inverse: DMatrix<C64>,
     change: DMatrix<C64>,
     product: DMatrix<C64>,
     b1: DMatrix<C64>,
     b2: DMatrix<C64>,
     omega: DMatrix<C64>,
+    square: DMatrix<C64>,
     exp: DMatrix<C64>,
     work: DMatrix<C64>,
-    /// e^{λh/2} of each eigenvalue.
+    /// e^{λh/2} and e^{−λh/2} of each eigenvalue.
     half: Vec<C64>,
+    half_inverse: Vec<C64>,
+    /// The lower half of a change of A_z (n×2n), it times V, and V⁻¹'s right half (2n×n).
+    lower_change: DMatrix<C64>,
+    lower_product: DMatrix<C64>,
+    inverse_right: DMatrix<C64>,
 }
 
 /// What an attempt at an output interval gave.
@@ -104,17 +115,22 @@ impl EigenFrame {
             steps: vec![real()],
             phi_next: real(),
             z_next: DVector::zeros(size),
+            basis: None,
+            last_midpoint: None,
             frame: Frame {
-                v: complex(),
-                v_inverse: complex(),
                 change: complex(),
                 product: complex(),
                 b1: complex(),
                 b2: complex(),
                 omega: complex(),
+                square: complex(),
                 exp: complex(),
                 work: complex(),
                 half: Vec::with_capacity(size),
+                half_inverse: Vec::with_capacity(size),
+                lower_change: DMatrix::from_element(size / 2, size, C64::new(0.0, 0.0)),
+                lower_product: DMatrix::from_element(size / 2, size, C64::new(0.0, 0.0)),
+                inverse_right: DMatrix::from_element(size, size / 2, C64::new(0.0, 0.0)),
             },
             magnus: Magnus::new(size, tolerance),
         }
@@ -221,42 +237,45 @@ impl EigenFrame {
         dynamics.state_matrix(c, &mut self.a_mid)?;
         dynamics.state_matrix(s1, &mut self.a_end)?;
         self.a_end_time = Some(s1);
-        let Ok((lambda, vectors)) = eigen_general(&self.a_mid, c) else {
-            return Ok(FrameStep::IllConditioned);
-        };
-        let f = &mut self.frame;
-        let size = lambda.len();
-        for (j, vector) in vectors.iter().enumerate() {
-            f.v.column_mut(j).copy_from(vector);
-        }
-        // V⁻¹ from the LU factors of V (columns of unit norm, so ‖V‖₁ ≤ √size).
-        f.v_inverse.fill_with_identity();
-        let lu = PartialPivLu::new(view(&f.v));
-        lu.solve_in_place_with_conj(Conj::No, view_mut(&mut f.v_inverse));
-        let condition = one_norm(&f.v) * one_norm(&f.v_inverse);
-        if !(condition.is_finite() && condition <= MAX_CONDITION) {
+        if !self.renew_basis(c, h) {
             return Ok(FrameStep::IllConditioned);
         }
-        // B̃₁ = V⁻¹D₁V, D₁ = (A(s₁) − A(s₀))/h; B̃₂ = V⁻¹D₂V, D₂ = 2(A(s₁) + A(s₀) − 2A(c))/h².
+        let (f, basis) = (&mut self.frame, self.basis.as_ref().expect("renewed"));
+        let size = basis.values.len();
+        // X̃₁ = V⁻¹D₁V, D₁ = (A(s₁) − A(s₀))/h; X̃₂ = V⁻¹D₂V, D₂ = 2(A(s₁) + A(s₀) − 2A(c))/h².
         let (a0, am, a1) = (&self.a_start, &self.a_mid, &self.a_end);
         f.change
             .zip_zip_apply(a0, a1, |o, s, e| *o = C64::new((e - s) / h, 0.0));
-        product(&mut f.product, &f.change, &f.v);
-        product(&mut f.b1, &f.v_inverse, &f.product);
+        f.similar(Target::First, basis);
         let curvature = 2.0 / (h * h);
         for ((o, (s, e)), m) in f.change.iter_mut().zip(a0.iter().zip(a1)).zip(am.iter()) {
             *o = C64::new((e + s - 2.0 * m) * curvature, 0.0);
         }
-        product(&mut f.product, &f.change, &f.v);
-        product(&mut f.b2, &f.v_inverse, &f.product);
-        // Ω̃ᵢⱼ with e^{xλ} (x = h/2) taken once per eigenvalue.
+        f.similar(Target::Second, basis);
+        self.last_midpoint = Some(c);
+        // Ω̃ᵢⱼ with e^{±xλ} (x = h/2) taken once per eigenvalue; R = X(c) − diag X(c), the
+        // refined basis's residual coupling, enters through W₀.
+        let (lambda, residual) = (&basis.values, &basis.x);
         let x = 0.5 * h;
         f.half.clear();
         f.half.extend(lambda.iter().map(|l| (l * x).exp()));
+        f.half_inverse.clear();
+        f.half_inverse
+            .extend(f.half.iter().map(|e| C64::new(1.0, 0.0) / e));
         for j in 0..size {
             for i in 0..size {
-                let (w1, w2) = filon(lambda[j] - lambda[i], x, f.half[j] / f.half[i]);
-                f.omega[(i, j)] = f.b1[(i, j)] * w1 + f.b2[(i, j)] * w2;
+                let (w0, w1, w2) = filon(
+                    lambda[j] - lambda[i],
+                    x,
+                    f.half[j] * f.half_inverse[i],
+                    f.half_inverse[j] * f.half[i],
+                );
+                let coupling = if i == j {
+                    C64::new(0.0, 0.0)
+                } else {
+                    residual[(i, j)] * w0
+                };
+                f.omega[(i, j)] = coupling + f.b1[(i, j)] * w1 + f.b2[(i, j)] * w2;
             }
         }
         let generator = one_norm(&f.omega);
@@ -270,8 +289,8 @@ impl EigenFrame {
                 f.exp[(i, j)] *= f.half[i] * f.half[j];
             }
         }
-        product(&mut f.work, &f.v, &f.exp);
-        product(&mut f.exp, &f.work, &f.v_inverse);
+        product(&mut f.work, &basis.v, &f.exp);
+        product(&mut f.exp, &f.work, &basis.v_inverse);
         self.steps[slot].zip_apply(&f.exp, |o, s| *o = s.re);
         if self.steps[slot].iter().any(|x| !x.is_finite()) {
             // e^{hΛ/2} overflowed: growth far beyond what one step can hold.
@@ -279,81 +298,154 @@ impl EigenFrame {
         }
         Ok(FrameStep::Ready(0.5 * generator * generator))
     }
+
+    /// The eigenbasis of A_z(c) (in `a_mid`): the last step's refined by one Newton step,
+    /// or a full solve when there is none or its correction is too large; false when the
+    /// solve fails or κ₁(V) exceeds [`MAX_CONDITION`]. X(c) = V⁻¹A_z(c)V is left in it.
+    fn renew_basis(&mut self, c: f64, h: f64) -> bool {
+        let previous = self.last_midpoint.take();
+        let f = &self.frame;
+        let refined = self.basis.take().and_then(|mut basis| {
+            match previous {
+                // X(c) in the old basis from the last step's expansion about its midpoint c′,
+                // X(c′) + δX̃₁ + δ²X̃₂ (δ = c − c′): only E is taken from it, to first order,
+                // and the transform after the Newton step is exact.
+                Some(c_previous) if (c - c_previous).abs() <= 2.0 * h => {
+                    let delta = c - c_previous;
+                    basis.x.zip_zip_apply(&f.b1, &f.b2, |x, b1, b2| {
+                        *x += b1 * delta + b2 * (delta * delta);
+                    });
+                }
+                _ => basis.transform(&self.a_mid),
+            }
+            basis.newton_step(c).map(|_| basis)
+        });
+        let mut basis = match refined {
+            Some(basis) => basis,
+            None => match Eigenbasis::solve(&self.a_mid, c) {
+                Ok(basis) => basis,
+                Err(_) => return false,
+            },
+        };
+        let condition = basis.condition();
+        if !(condition.is_finite() && condition <= MAX_CONDITION) {
+            return false;
+        }
+        basis.transform(&self.a_mid);
+        self.basis = Some(basis);
+        true
+    }
 }
 
-/// exp(Ω̃) into `f.exp` by its Taylor series (Horner) to the smallest degree p with
-/// ‖Ω̃‖₁^{p+1}/(p+1)! ≤ 10⁻¹⁷ (‖Ω̃‖₁ < 0.5, so p ≤ 13).
+/// Which of X̃₁, X̃₂ a similarity transform fills.
+#[derive(Clone, Copy)]
+enum Target {
+    First,
+    Second,
+}
+
+impl Frame {
+    /// V⁻¹·`change`·V into X̃₁ or X̃₂. The upper half of a change of A_z is zero (it is
+    /// [0, diag Ω₀] at every t), so V⁻¹[:, n:]·(change[n:, :]·V) does the same with half the
+    /// work of each product; a change with a nonzero upper half (an injected fault's scaled
+    /// A_z) takes the whole products.
+    fn similar(&mut self, target: Target, basis: &Eigenbasis) {
+        let out = match target {
+            Target::First => &mut self.b1,
+            Target::Second => &mut self.b2,
+        };
+        let size = self.change.nrows();
+        let n = size / 2;
+        let upper_zero =
+            (0..size).all(|j| (0..n).all(|i| self.change[(i, j)] == C64::new(0.0, 0.0)));
+        if !upper_zero {
+            product(&mut self.product, &self.change, &basis.v);
+            product(out, &basis.v_inverse, &self.product);
+            return;
+        }
+        let lower = self.change.rows(n, size - n);
+        self.lower_change.copy_from(&lower);
+        product(&mut self.lower_product, &self.lower_change, &basis.v);
+        self.inverse_right
+            .copy_from(&basis.v_inverse.columns(n, size - n));
+        product(out, &self.inverse_right, &self.lower_product);
+    }
+}
+
+/// exp(Ω̃) into `f.exp` by its Taylor series to the smallest degree p with
+/// ‖Ω̃‖₁^{p+1}/(p+1)! ≤ 10⁻¹⁷ (‖Ω̃‖₁ < 0.5, so p ≤ 13), evaluated in powers of Ω̃²
+/// (Paterson & Stockmeyer 1973): Σ cₖΩ̃ᵏ = B₀ + Ω̃²(B₁ + Ω̃²(… + Ω̃²B_m)) with
+/// Bⱼ = c₂ⱼI + c₂ⱼ₊₁Ω̃ and the last block up to c_pΩ̃², so 1 + ⌈p/2⌉ − 1 products instead of p
+/// (2 at the boost's usual p = 4).
 fn taylor_exp(f: &mut Frame, norm: f64) {
     let (mut degree, mut remainder) = (1usize, norm * norm / 2.0);
     while remainder > 1e-17 && degree < 13 {
         degree += 1;
         remainder *= norm / (degree as f64 + 1.0);
     }
-    // R ← I + Ω̃R/k for k = p … 1, from R = I.
-    f.exp.fill_with_identity();
-    for k in (1..=degree).rev() {
-        product(&mut f.work, &f.omega, &f.exp);
-        f.exp.copy_from(&f.work);
-        f.exp.unscale_mut(k as f64);
-        for i in 0..f.exp.nrows() {
-            f.exp[(i, i)] += 1.0;
+    let coefficient = |k: usize| 1.0 / (1..=k).map(|i| i as f64).product::<f64>();
+    // Ω̃² into `square` (p ≥ 2 always: ‖Ω̃‖²/2 > 10⁻¹⁷ unless Ω̃ is tiny).
+    product(&mut f.square, &f.omega, &f.omega);
+    let blocks = degree.div_ceil(2).saturating_sub(1);
+    // R = the last block: degrees 2m … p as c I + c' Ω̃ + c'' Ω̃².
+    let last = 2 * blocks;
+    let weights = [0, 1, 2].map(|k| {
+        if last + k <= degree {
+            coefficient(last + k)
+        } else {
+            0.0
         }
+    });
+    f.exp.zip_zip_apply(&f.omega, &f.square, |o, w, s| {
+        *o = w * weights[1] + s * weights[2];
+    });
+    add_identity(&mut f.exp, weights[0]);
+    for j in (0..blocks).rev() {
+        product(&mut f.work, &f.square, &f.exp);
+        let (c0, c1) = (coefficient(2 * j), coefficient(2 * j + 1));
+        f.exp
+            .zip_zip_apply(&f.work, &f.omega, |o, r, w| *o = r + w * c1);
+        add_identity(&mut f.exp, c0);
     }
 }
 
-/// out ← a·b (complex, faer's kernel).
-fn product(out: &mut DMatrix<C64>, a: &DMatrix<C64>, b: &DMatrix<C64>) {
-    faer::linalg::matmul::matmul(
-        view_mut(out),
-        Accum::Replace,
-        view(a),
-        view(b),
-        C64::new(1.0, 0.0),
-        Par::Seq,
-    );
+/// m ← m + c·I.
+fn add_identity(m: &mut DMatrix<C64>, c: f64) {
+    for i in 0..m.nrows() {
+        m[(i, i)] += c;
+    }
 }
 
-fn view(m: &DMatrix<C64>) -> MatRef<'_, C64> {
-    MatRef::from_column_major_slice(m.as_slice(), m.nrows(), m.ncols())
-}
-
-fn view_mut(m: &mut DMatrix<C64>) -> MatMut<'_, C64> {
-    let (rows, columns) = m.shape();
-    MatMut::from_column_major_slice_mut(m.as_mut_slice(), rows, columns)
-}
-
-/// Largest column sum of |Re aᵢⱼ| + |Im aᵢⱼ| (≥ ‖a‖₁, within √2 of it; no hypot).
-fn one_norm(a: &DMatrix<C64>) -> f64 {
-    a.column_iter()
-        .map(|column| column.iter().map(|z| z.l1_norm()).sum::<f64>())
-        .fold(0.0, f64::max)
-}
-
-/// W₁(d) = ∫_{−x}^{x} τe^{τd} dτ and W₂(d) = ∫_{−x}^{x} τ²e^{τd} dτ, given e^{xd}: the closed
-/// forms (2x/d)cosh xd − (2/d²)sinh xd and (2x²/d)sinh xd − (4x/d²)cosh xd + (4/d³)sinh xd,
-/// by their power series where |xd| < 1 (the closed forms cancel there).
-fn filon(d: C64, x: f64, exp_xd: C64) -> (C64, C64) {
+/// W₀(d) = ∫_{−x}^{x} e^{τd} dτ, W₁(d) = ∫ τe^{τd} dτ and W₂(d) = ∫ τ²e^{τd} dτ, given e^{±xd}:
+/// the closed forms 2sinh(xd)/d, (2x/d)cosh xd − (2/d²)sinh xd and (2x²/d)sinh xd −
+/// (4x/d²)cosh xd + (4/d³)sinh xd, by their power series where |xd| < 1 (the closed forms
+/// cancel there).
+fn filon(d: C64, x: f64, exp_xd: C64, exp_minus_xd: C64) -> (C64, C64, C64) {
     let xd = d * x;
-    if xd.norm() < 1.0 {
-        // W₁ = Σ_{k odd} dᵏ/k! · 2x^{k+2}/(k+2), W₂ = Σ_{k even} dᵏ/k! · 2x^{k+3}/(k+3);
-        // (xd)ᵏ/k! < 1/k! ≤ 1e-19 beyond k = 21.
-        let (mut w1, mut w2) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+    if xd.norm_sqr() < 1.0 {
+        // W₀ = Σ_{k even} dᵏ/k! · 2x^{k+1}/(k+1), W₁ = Σ_{k odd} dᵏ/k! · 2x^{k+2}/(k+2),
+        // W₂ = Σ_{k even} dᵏ/k! · 2x^{k+3}/(k+3); (xd)ᵏ/k! < 1/k! ≤ 1e-19 beyond k = 21.
+        let zero = C64::new(0.0, 0.0);
+        let (mut w0, mut w1, mut w2) = (zero, zero, zero);
         let mut term = C64::new(1.0, 0.0); // (xd)ᵏ/k!
         for k in 0..22 {
             if k % 2 == 1 {
                 w1 += term * (2.0 * x * x / (k as f64 + 2.0));
             } else {
+                w0 += term * (2.0 * x / (k as f64 + 1.0));
                 w2 += term * (2.0 * x * x * x / (k as f64 + 3.0));
             }
             term *= xd / (k as f64 + 1.0);
         }
-        return (w1, w2);
+        return (w0, w1, w2);
     }
-    let inverse = C64::new(1.0, 0.0) / exp_xd;
-    let (ch, sh) = ((exp_xd + inverse) * 0.5, (exp_xd - inverse) * 0.5);
-    let w1 = ch * (2.0 * x) / d - sh * 2.0 / (d * d);
-    let w2 = sh * (2.0 * x * x) / d - ch * (4.0 * x) / (d * d) + sh * 4.0 / (d * d * d);
-    (w1, w2)
+    let (ch, sh) = ((exp_xd + exp_minus_xd) * 0.5, (exp_xd - exp_minus_xd) * 0.5);
+    let r = C64::new(1.0, 0.0) / d;
+    let (sr, cr) = (sh * r, ch * r);
+    let w0 = sr * 2.0;
+    let w1 = cr * (2.0 * x) - sr * r * 2.0;
+    let w2 = sr * (2.0 * x * x) - cr * r * (4.0 * x) + sr * r * r * 4.0;
+    (w0, w1, w2)
 }
 
 #[cfg(test)]
@@ -374,7 +466,8 @@ mod tests {
         ] {
             let panels = 20_000;
             let step = 2.0 * x / panels as f64;
-            let (mut s1, mut s2) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+            let zero = C64::new(0.0, 0.0);
+            let (mut s0, mut s1, mut s2) = (zero, zero, zero);
             for i in 0..=panels {
                 let tau = -x + i as f64 * step;
                 let weight = if i == 0 || i == panels {
@@ -385,12 +478,15 @@ mod tests {
                     2.0
                 };
                 let e = (d * tau).exp();
+                s0 += e * weight;
                 s1 += e * (weight * tau);
                 s2 += e * (weight * tau * tau);
             }
+            s0 *= step / 3.0;
             s1 *= step / 3.0;
             s2 *= step / 3.0;
-            let (w1, w2) = filon(d, x, (d * x).exp());
+            let (w0, w1, w2) = filon(d, x, (d * x).exp(), (-d * x).exp());
+            assert!((w0 - s0).norm() < 1e-9 * x, "W0({d}): {w0} vs {s0}");
             assert!((w1 - s1).norm() < 1e-9 * x * x, "W1({d}): {w1} vs {s1}");
             assert!((w2 - s2).norm() < 1e-9 * x * x * x, "W2({d}): {w2} vs {s2}");
         }

@@ -1,17 +1,26 @@
 //! The frozen-time tracking thread: the modes at t = m/rate, computed ahead of the time loop
-//! on the other core, tracked by MAC, and handed over in order through a bounded channel.
+//! on the other core, tracked by MAC, and handed over in order through a bounded channel, in
+//! batches (one wake-up of the loop per batch, not per instant).
 
 use super::dynamics::with_state;
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
 use crate::error::StructureError;
 use crate::fault::{FaultKind, InjectedFault};
-use crate::modal::{FrozenModes, analyze};
+use crate::modal::{FrozenModes, WarmStart, analyze_from};
 use crate::tracking::{ModeTracker, TrackedMode};
+use std::collections::VecDeque;
 use std::sync::mpsc::{Receiver, SyncSender};
 use trajectory::{Flight, FlightState};
 
-/// How far (in instants) the tracking thread may run ahead of the loop.
-pub(super) const LOOKAHEAD: usize = 256;
+/// How far (in batches) the tracking thread may run ahead of the loop.
+pub(super) const LOOKAHEAD: usize = 16;
+
+/// Instants per batch.
+const BATCH: usize = 16;
+
+/// What the channel carries: instants in order, the last one possibly the failure that ended
+/// the thread.
+pub(super) type Batch = Vec<Result<TrackingInstant, StructureError>>;
 
 /// One frozen-time analysis, computed ahead by the tracking thread.
 pub(super) struct TrackingInstant {
@@ -43,11 +52,13 @@ pub(super) fn produce(
     flight: &Flight,
     clock: TrackingClock,
     fault: Option<InjectedFault>,
-    sender: SyncSender<Result<TrackingInstant, StructureError>>,
+    sender: SyncSender<Batch>,
 ) {
+    let mut batch = Vec::with_capacity(BATCH);
     let (rigid, t_end) = (model.basis().rigid_count(), flight.t_end_s());
     let mut trajectory = flight.integrator();
     let mut tracker = ModeTracker::new();
+    let mut warm = WarmStart::default();
     let mut matrices = SystemMatrices::zeros(model.dof());
     for index in 0..=clock.count {
         let t_s = ((index as f64) * clock.dt).min(t_end);
@@ -69,7 +80,7 @@ pub(super) fn produce(
                     ),
                 })
             } else {
-                analyze(&matrices, rigid, t_s)
+                analyze_from(&matrices, rigid, t_s, &mut warm)
             }
             .map_err(|e| with_state(e, &f))?;
             let tracked = tracker.track(&frozen, rigid);
@@ -82,27 +93,31 @@ pub(super) fn produce(
             })
         })();
         let failed = result.is_err();
-        if sender.send(result).is_err() || failed {
-            return;
+        batch.push(result);
+        if failed || batch.len() == BATCH || index == clock.count {
+            let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH));
+            if sender.send(full).is_err() || failed {
+                return;
+            }
         }
     }
 }
 
 /// The loop's end of the channel: the instants up to a time, in order.
 pub(super) struct TrackingStream {
-    receiver: Receiver<Result<TrackingInstant, StructureError>>,
+    receiver: Receiver<Batch>,
+    /// The rest of the last batch.
+    pending: VecDeque<Result<TrackingInstant, StructureError>>,
     clock: TrackingClock,
     next: u64,
 }
 
 impl TrackingStream {
     /// The stream of `clock`'s instants arriving on `receiver`.
-    pub(super) fn new(
-        receiver: Receiver<Result<TrackingInstant, StructureError>>,
-        clock: TrackingClock,
-    ) -> Self {
+    pub(super) fn new(receiver: Receiver<Batch>, clock: TrackingClock) -> Self {
         Self {
             receiver,
+            pending: VecDeque::new(),
             clock,
             next: 0,
         }
@@ -116,13 +131,17 @@ impl TrackingStream {
         if self.next > self.clock.count || (self.next as f64) * self.clock.dt > t_s + 1e-12 {
             return Ok(None);
         }
-        let instant = self
-            .receiver
-            .recv()
-            .map_err(|_| StructureError::Numerical {
-                t_s,
-                message: "frozen-time tracking thread stopped".into(),
-            })??;
+        if self.pending.is_empty() {
+            let batch = self
+                .receiver
+                .recv()
+                .map_err(|_| StructureError::Numerical {
+                    t_s,
+                    message: "frozen-time tracking thread stopped".into(),
+                })?;
+            self.pending.extend(batch);
+        }
+        let instant = self.pending.pop_front().expect("a batch is never empty")?;
         debug_assert_eq!(instant.index, self.next);
         self.next += 1;
         Ok(Some(instant))
