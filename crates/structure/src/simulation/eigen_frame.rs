@@ -384,7 +384,7 @@ fn taylor_exp(f: &mut Frame, norm: f64) {
         remainder *= norm / (degree as f64 + 1.0);
     }
     let coefficient = |k: usize| 1.0 / (1..=k).map(|i| i as f64).product::<f64>();
-    // Ω̃² into `square` (p ≥ 2 always: ‖Ω̃‖²/2 > 10⁻¹⁷ unless Ω̃ is tiny).
+    // Ω̃² into `square` (unused at p = 1, where ‖Ω̃‖₁ < 5e-9).
     product(&mut f.square, &f.omega, &f.omega);
     let blocks = degree.div_ceil(2).saturating_sub(1);
     // R = the last block: degrees 2m … p as c I + c' Ω̃ + c'' Ω̃².
