@@ -97,7 +97,8 @@ impl Eigenbasis {
 
     /// One Newton step from the last [`Self::transform`]: V ← V(I + E), columns renormalised,
     /// and V⁻¹ anew. Returns max|Eₖᵢ|, or None (the basis unchanged) when it exceeds
-    /// [`MAX_CORRECTION`] or V became singular.
+    /// [`MAX_CORRECTION`], two diagonal entries of X are equal (a repeated eigenvalue) or V
+    /// became singular.
     pub fn newton_step(&mut self, t_s: f64) -> Option<f64> {
         let size = self.values.len();
         let mut largest: f64 = 0.0;
@@ -109,6 +110,10 @@ impl Eigenbasis {
                 } else {
                     self.x[(k, i)] / (self.x[(i, i)] - self.x[(k, k)])
                 };
+                if !(e.re.is_finite() && e.im.is_finite()) {
+                    // A repeated eigenvalue (0/0 or x/0): no Newton step from here.
+                    return None;
+                }
                 largest = largest.max(e.l1_norm());
                 self.work[(k, i)] = e;
             }

@@ -260,8 +260,7 @@ impl EigenFrame {
         f.half.clear();
         f.half.extend(lambda.iter().map(|l| (l * x).exp()));
         f.half_inverse.clear();
-        f.half_inverse
-            .extend(f.half.iter().map(|e| C64::new(1.0, 0.0) / e));
+        f.half_inverse.extend(lambda.iter().map(|l| (-l * x).exp()));
         for j in 0..size {
             for i in 0..size {
                 let (w0, w1, w2) = filon(
