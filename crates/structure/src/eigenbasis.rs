@@ -99,7 +99,7 @@ impl Eigenbasis {
     /// and V⁻¹ anew. Returns max|Eₖᵢ|, or None (the basis unchanged) when it exceeds
     /// [`MAX_CORRECTION`], two diagonal entries of X are equal (a repeated eigenvalue) or V
     /// became singular.
-    pub fn newton_step(&mut self, t_s: f64) -> Option<f64> {
+    pub fn newton_step(&mut self) -> Option<f64> {
         let size = self.values.len();
         let mut largest: f64 = 0.0;
         // E into `work` (the gaps from the diagonal of X).
@@ -121,28 +121,28 @@ impl Eigenbasis {
         if !(largest.is_finite() && largest <= MAX_CORRECTION) {
             return None;
         }
-        let previous = (self.v.clone(), self.v_inverse.clone());
-        // V + V·E.
+        // V + V·E into `real`, its inverse into `work` (E is used up), kept only if regular.
         product(&mut self.real, &self.v, &self.work);
-        self.v += &self.real;
-        for mut column in self.v.column_iter_mut() {
+        self.real += &self.v;
+        for mut column in self.real.column_iter_mut() {
             let norm = column.norm();
             column.unscale_mut(norm);
         }
-        if self.invert(t_s).is_err() {
-            (self.v, self.v_inverse) = previous;
+        if !inverse_into(&self.real, &mut self.work) {
             return None;
         }
+        std::mem::swap(&mut self.v, &mut self.real);
+        std::mem::swap(&mut self.v_inverse, &mut self.work);
         Some(largest)
     }
 
     /// Refine to full precision: Newton steps until max|Eₖᵢ| ≤ `tolerance` (at most
     /// `steps`), then the final transform. False when a step is refused or the steps run out
     /// (the caller solves afresh).
-    pub fn refine(&mut self, a: &DMatrix<f64>, tolerance: f64, steps: usize, t_s: f64) -> bool {
+    pub fn refine(&mut self, a: &DMatrix<f64>, tolerance: f64, steps: usize) -> bool {
         for _ in 0..steps {
             self.transform(a);
-            match self.newton_step(t_s) {
+            match self.newton_step() {
                 None => return false,
                 Some(correction) if correction <= tolerance => {
                     self.transform(a);
@@ -156,14 +156,7 @@ impl Eigenbasis {
 
     /// V⁻¹ from the LU factors of V.
     fn invert(&mut self, t_s: f64) -> Result<(), StructureError> {
-        self.v_inverse.fill_with_identity();
-        let lu = PartialPivLu::new(view(&self.v));
-        lu.solve_in_place_with_conj(Conj::No, view_mut(&mut self.v_inverse));
-        if self
-            .v_inverse
-            .iter()
-            .all(|z| z.re.is_finite() && z.im.is_finite())
-        {
+        if inverse_into(&self.v, &mut self.v_inverse) {
             Ok(())
         } else {
             Err(StructureError::Numerical {
@@ -172,6 +165,14 @@ impl Eigenbasis {
             })
         }
     }
+}
+
+/// `v`⁻¹ into `out` from the LU factors of `v`; false when it is not finite (`v` singular).
+fn inverse_into(v: &DMatrix<C64>, out: &mut DMatrix<C64>) -> bool {
+    out.fill_with_identity();
+    let lu = PartialPivLu::new(view(v));
+    lu.solve_in_place_with_conj(Conj::No, view_mut(out));
+    out.iter().all(|z| z.re.is_finite() && z.im.is_finite())
 }
 
 /// out ← a·b (complex, faer's kernel).
@@ -226,7 +227,7 @@ mod tests {
         let mut corrections = Vec::new();
         for _ in 0..4 {
             basis.transform(&target);
-            let correction = basis.newton_step(0.0);
+            let correction = basis.newton_step();
             corrections.push(correction.unwrap_or_else(|| panic!("{corrections:?}")));
         }
         assert!(corrections[0] > 1e-4, "{corrections:?}");
@@ -257,8 +258,8 @@ mod tests {
         let mut basis = Eigenbasis::solve(&a(0.0), 0.0).expect("solve");
         let before = basis.v.clone();
         basis.transform(&a(1.0));
-        assert!(basis.newton_step(0.0).is_none());
+        assert!(basis.newton_step().is_none());
         assert_eq!(basis.v, before);
-        assert!(!basis.refine(&a(1.0), 1e-13, 4, 0.0));
+        assert!(!basis.refine(&a(1.0), 1e-13, 4));
     }
 }

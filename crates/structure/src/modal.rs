@@ -190,13 +190,13 @@ pub fn analyze(
 /// ([`crate::eigenbasis`]) instead of solved afresh.
 #[derive(Clone, Default)]
 pub struct WarmStart {
-    undamped: Option<Eigenbasis>,
-    state: Option<Eigenbasis>,
-    /// Eigenproblems refined from the last analysis's basis.
-    pub refined: u64,
-    /// Eigenproblems solved afresh.
-    pub solved: u64,
+    undamped: CarriedBasis,
+    state: CarriedBasis,
 }
+
+/// One eigenproblem's basis, carried from analysis to analysis.
+#[derive(Clone, Default)]
+struct CarriedBasis(Option<Eigenbasis>);
 
 /// Newton steps of a refinement until one with max|Eₖᵢ| ≤ this. The residual coupling after
 /// it is of order max|E|² relative to the gaps, so the eigenvectors are within 10⁻⁶ and the
@@ -212,29 +212,26 @@ const REFINE_ABOVE: usize = 12;
 /// Most Newton steps of a refinement (from a correction of 10⁻², 4 steps reach 10⁻³²).
 const REFINE_STEPS: usize = 4;
 
-impl WarmStart {
-    /// Eigenpairs of `a` (unit vectors) refined from `basis` when it converges there, by
-    /// [`eigen_general`] otherwise (and `basis` then restarts from them).
+impl CarriedBasis {
+    /// Eigenpairs of `a` (unit vectors) refined from the carried basis when it converges
+    /// there, by [`eigen_general`] otherwise (and the basis then restarts from them).
     fn eigenpairs(
-        basis: &mut Option<Eigenbasis>,
+        &mut self,
         a: &DMatrix<f64>,
         t_s: f64,
-        counts: (&mut u64, &mut u64),
     ) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
         if a.nrows() <= REFINE_ABOVE {
             // The unblocked solve is cheaper than a refinement at this size.
             return eigen_general(a, t_s);
         }
-        if let Some(b) = basis.as_mut()
-            && b.refine(a, REFINED_TO, REFINE_STEPS, t_s)
+        if let Some(b) = self.0.as_mut()
+            && b.refine(a, REFINED_TO, REFINE_STEPS)
         {
-            *counts.0 += 1;
             let vectors = b.v.column_iter().map(|c| c.into_owned()).collect();
             return Ok((b.values.clone(), vectors));
         }
-        *counts.1 += 1;
         let (values, vectors) = eigen_general(a, t_s)?;
-        *basis = Eigenbasis::from_pairs(&values, &vectors, t_s).ok();
+        self.0 = Eigenbasis::from_pairs(&values, &vectors, t_s).ok();
         Ok((values, vectors))
     }
 }
@@ -273,12 +270,7 @@ pub fn analyze_from(
     let minv_c = chol.solve(&m.damping);
     let participation = |shape: &DVector<C64>| rigid_participation(&m.mass, shape, rigid_count);
 
-    let (mu, vectors) = WarmStart::eigenpairs(
-        &mut warm.undamped,
-        &minv_k,
-        t_s,
-        (&mut warm.refined, &mut warm.solved),
-    )?;
+    let (mu, vectors) = warm.undamped.eigenpairs(&minv_k, t_s)?;
     let mut undamped: Vec<UndampedMode> = mu
         .into_iter()
         .zip(vectors)
@@ -306,12 +298,7 @@ pub fn analyze_from(
     state.view_mut((0, n), (n, n)).fill_with_identity();
     state.view_mut((n, 0), (n, n)).copy_from(&(-minv_k));
     state.view_mut((n, n), (n, n)).copy_from(&(-minv_c));
-    let (lambda, vectors) = WarmStart::eigenpairs(
-        &mut warm.state,
-        &state,
-        t_s,
-        (&mut warm.refined, &mut warm.solved),
-    )?;
+    let (lambda, vectors) = warm.state.eigenpairs(&state, t_s)?;
     let scale = lambda.iter().map(|l| l.norm()).fold(1.0, f64::max);
     let real_tol = 1e-10 * scale;
     let q_part = |v: &DVector<C64>| {

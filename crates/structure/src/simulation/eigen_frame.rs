@@ -317,7 +317,7 @@ impl EigenFrame {
                 }
                 _ => basis.transform(&self.a_mid),
             }
-            basis.newton_step(c).map(|_| basis)
+            basis.newton_step().map(|_| basis)
         });
         let mut basis = match refined {
             Some(basis) => basis,
