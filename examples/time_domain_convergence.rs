@@ -1,8 +1,9 @@
 //! The time domain's convergence with the number of modes, for both bases: the boost
 //! (`scenarios/x51a-boost-ma6.toml`) run at each n with the fast integrator, printed as the
 //! markdown table of docs/convergence.md
-//! (`cargo run --release --example time_domain_convergence [-- N ...]`; default n = 2 4 6 10 20).
-//! Wall times are of this process on this machine, one run each, tracking thread included.
+//! (`cargo run --release --example time_domain_convergence [-- [paper | with-rigid-modes] N ...]`;
+//! default both bases and n = 2 4 6 10 20). Wall times are of this process on this machine,
+//! one run each, tracking thread included.
 
 use hyperbeam::scenario::Scenario;
 use std::sync::atomic::AtomicBool;
@@ -11,11 +12,25 @@ use structure::observer::Fanout;
 use structure::simulation::{FlightInstant, Simulation};
 
 fn main() -> anyhow::Result<()> {
-    let sizes: Vec<usize> = match std::env::args().skip(1).map(|a| a.parse()).collect() {
-        Ok(sizes) if !Vec::<usize>::is_empty(&sizes) => sizes,
-        Ok(_) => vec![2, 4, 6, 10, 20],
-        Err(e) => anyhow::bail!("arguments: numbers of modes ({e})"),
-    };
+    let (mut bases, mut sizes) = (Vec::new(), Vec::new());
+    for argument in std::env::args().skip(1) {
+        match argument.as_str() {
+            "paper" => bases.push(BasisKind::Paper),
+            "with-rigid-modes" => bases.push(BasisKind::WithRigidModes),
+            number => match number.parse::<usize>() {
+                Ok(n) => sizes.push(n),
+                Err(e) => anyhow::bail!(
+                    "argument {number:?}: a basis (paper, with-rigid-modes) or a number of modes ({e})"
+                ),
+            },
+        }
+    }
+    if bases.is_empty() {
+        bases = vec![BasisKind::Paper, BasisKind::WithRigidModes];
+    }
+    if sizes.is_empty() {
+        sizes = vec![2, 4, 6, 10, 20];
+    }
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/x51a-boost-ma6.toml");
     let show = |i: &Option<FlightInstant>| {
@@ -27,7 +42,7 @@ fn main() -> anyhow::Result<()> {
         "| basis | n | final g | onset t (s) | final G | worst-case onset t (s) | steps | wall (s) |"
     );
     println!("|---|---|---|---|---|---|---|---|");
-    for basis in [BasisKind::Paper, BasisKind::WithRigidModes] {
+    for &basis in &bases {
         for &n in &sizes {
             let mut scenario = Scenario::load(&path)?;
             scenario.file.model.basis = basis;

@@ -1,41 +1,36 @@
-//! Dense kernels chosen by size (product, SPD solve, LU): plain loops up to
-//! [`PLAIN_LOOPS_UP_TO`], where the packed and blocked kernels' set-up costs more than the
-//! arithmetic; matrixmultiply's packed product and faer's blocked factorisations above. The boost's exponential (`examples/cost_breakdown.rs`,
-//! this 2-core machine): 40×40 65 µs against 249 µs with loops only, 80×80 370 µs against
-//! 1786 µs. Above the threshold results differ from the loops' by rounding only.
+//! Dense kernels: faer's product at every size; the SPD solve and LU by plain loops up to
+//! [`PLAIN_LOOPS_UP_TO`], where the blocked factorisations' set-up costs more than the
+//! arithmetic, and faer's above (the results differ by rounding only).
 
 use nalgebra::DMatrix;
 
-/// Largest matrix size for the plain-loop product and LU; the packed and blocked kernels'
-/// set-up costs more below it (12×12: the default boost's state). Above, the results differ
-/// from the loops' by rounding only.
+/// Largest matrix size for the plain-loop SPD solve and LU; the blocked kernels' set-up costs
+/// more below it (12×12: the default boost's state).
 pub const PLAIN_LOOPS_UP_TO: usize = 12;
 
-/// out ← α·a·b + β·out. Up to [`PLAIN_LOOPS_UP_TO`] rows plain loops, contiguous in the inner
-/// one, no packing buffers (matrixmultiply's set-up costs more than a 12×12 product); above
-/// it nalgebra's `gemm` (matrixmultiply).
+/// out ← α·a·b + β·out by faer's product: on this 2-core machine (2026-12-18) 1.5× faster
+/// than matrixmultiply's at 24×24 to 80×80 (8.2 against 12.3 µs at 40×40) and 2× faster than
+/// plain loops at 12×12 (0.52 against 1.10 µs).
 pub fn gemm(out: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64) {
     let (m, k) = a.shape();
     let n = b.ncols();
     assert!(b.nrows() == k && out.shape() == (m, n), "gemm: shapes");
-    if m > PLAIN_LOOPS_UP_TO {
-        out.gemm(alpha, a, b, beta);
-        return;
-    }
-    let (a, b) = (a.as_slice(), b.as_slice());
-    for (j, column) in out.as_mut_slice().chunks_exact_mut(m).enumerate() {
-        if beta == 0.0 {
-            column.fill(0.0);
-        } else if beta != 1.0 {
-            column.iter_mut().for_each(|x| *x *= beta);
+    let accumulate = if beta == 0.0 {
+        faer::Accum::Replace
+    } else {
+        if beta != 1.0 {
+            *out *= beta;
         }
-        for p in 0..k {
-            let scale = alpha * b[j * k + p];
-            for (o, x) in column.iter_mut().zip(&a[p * m..(p + 1) * m]) {
-                *o += scale * x;
-            }
-        }
-    }
+        faer::Accum::Add
+    };
+    faer::linalg::matmul::matmul(
+        faer::MatMut::from_column_major_slice_mut(out.as_mut_slice(), m, n),
+        accumulate,
+        faer::MatRef::from_column_major_slice(a.as_slice(), m, k),
+        faer::MatRef::from_column_major_slice(b.as_slice(), k, n),
+        alpha,
+        faer::Par::Seq,
+    );
 }
 
 /// `rhs` ← M⁻¹·`rhs` for a symmetric positive definite `m` (Cholesky; only its lower triangle
@@ -66,9 +61,12 @@ pub fn solve_spd_in_place(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> bool {
 
 /// The LU factors of a square matrix with partial pivoting, for repeated solves: plain loops
 /// in reused buffers up to [`PLAIN_LOOPS_UP_TO`], faer's blocked factorisation above.
+#[derive(Clone)]
 pub struct Lu {
     factors: DMatrix<f64>,
     pivots: Vec<usize>,
+    /// [Aᵀ | I] of a Gauss–Jordan inverse, row-major.
+    augmented: Vec<f64>,
     blocked: Option<faer::linalg::solvers::PartialPivLu<f64>>,
 }
 
@@ -78,6 +76,7 @@ impl Lu {
         Self {
             factors: DMatrix::zeros(size, size),
             pivots: vec![0; size],
+            augmented: Vec::with_capacity(2 * size * size),
             blocked: None,
         }
     }
@@ -101,6 +100,21 @@ impl Lu {
         regular
     }
 
+    /// `out` ← `a`⁻¹: by Gauss–Jordan elimination up to [`PLAIN_LOOPS_UP_TO`], from the LU
+    /// factors above; false when `a` is singular or the inverse is not finite.
+    pub fn inverse(&mut self, a: &DMatrix<f64>, out: &mut DMatrix<f64>) -> bool {
+        let n = a.nrows();
+        if n <= PLAIN_LOOPS_UP_TO {
+            return gauss_jordan_inverse(a, &mut self.augmented, out);
+        }
+        if !self.factor(a) {
+            return false;
+        }
+        out.fill_with_identity();
+        self.solve(out.as_mut_slice(), a.ncols());
+        out.iter().all(|x| x.is_finite())
+    }
+
     /// The `columns` columns of `x` (column-major) ← A⁻¹x, with the factors of [`Self::factor`].
     pub fn solve(&self, x: &mut [f64], columns: usize) {
         let rows = self.pivots.len();
@@ -121,7 +135,60 @@ impl Lu {
     }
 }
 
+/// `out` ← `a`⁻¹ by Gauss–Jordan elimination with partial pivoting, in `augmented`. A's
+/// column-major entries are the rows of B = Aᵀ, so [B | I] is eliminated by contiguous row
+/// operations (of length 2n, not the short columns of a triangular solve), and B⁻¹'s rows are
+/// A⁻¹'s columns. False when a pivot is zero or the inverse is not finite.
+fn gauss_jordan_inverse(
+    a: &DMatrix<f64>,
+    augmented: &mut Vec<f64>,
+    out: &mut DMatrix<f64>,
+) -> bool {
+    let n = a.nrows();
+    let width = 2 * n;
+    augmented.clear();
+    augmented.resize(n * width, 0.0);
+    for (r, column) in a.as_slice().chunks_exact(n).enumerate() {
+        augmented[r * width..r * width + n].copy_from_slice(column);
+        augmented[r * width + n + r] = 1.0;
+    }
+    for k in 0..n {
+        let (p, largest) = (k..n)
+            .map(|r| (r, augmented[r * width + k].abs()))
+            .fold((k, -1.0), |best, x| if x.1 > best.1 { x } else { best });
+        if largest == 0.0 || !largest.is_finite() {
+            return false;
+        }
+        if p != k {
+            for c in 0..width {
+                augmented.swap(k * width + c, p * width + c);
+            }
+        }
+        let (before, rest) = augmented.split_at_mut(k * width);
+        let (pivot_row, after) = rest.split_at_mut(width);
+        let pivot = pivot_row[k];
+        pivot_row[k..].iter_mut().for_each(|x| *x /= pivot);
+        let pivot_row = &pivot_row[k..];
+        for row in before
+            .chunks_exact_mut(width)
+            .chain(after.chunks_exact_mut(width))
+        {
+            let factor = row[k];
+            if factor != 0.0 {
+                for (x, y) in row[k..].iter_mut().zip(pivot_row) {
+                    *x -= factor * y;
+                }
+            }
+        }
+    }
+    for (r, column) in out.as_mut_slice().chunks_exact_mut(n).enumerate() {
+        column.copy_from_slice(&augmented[r * width + n..(r + 1) * width]);
+    }
+    out.iter().all(|x| x.is_finite())
+}
+
 /// LU factorisation with partial pivoting in place (L unit lower, U upper); false if singular.
+/// Column-major slices: the updates run down contiguous columns.
 fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
     let n = a.nrows();
     for k in 0..n {
@@ -135,15 +202,16 @@ fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
         if p != k {
             a.swap_rows(p, k);
         }
-        let pivot = a[(k, k)];
-        for i in k + 1..n {
-            a[(i, k)] /= pivot;
-        }
-        for j in k + 1..n {
-            let factor = a[(k, j)];
+        let data = a.as_mut_slice();
+        let (left, right) = data.split_at_mut((k + 1) * n);
+        let pivot = left[k * n + k];
+        let multipliers = &mut left[k * n + k + 1..(k + 1) * n];
+        multipliers.iter_mut().for_each(|l| *l /= pivot);
+        for column in right.chunks_exact_mut(n) {
+            let factor = column[k];
             if factor != 0.0 {
-                for i in k + 1..n {
-                    a[(i, j)] -= a[(i, k)] * factor;
+                for (x, l) in column[k + 1..].iter_mut().zip(multipliers.iter()) {
+                    *x -= l * factor;
                 }
             }
         }
@@ -154,20 +222,21 @@ fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
 /// x ← (LU)⁻¹ P x with the factors of [`lu_in_place`].
 fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], x: &mut [f64]) {
     let n = lu.nrows();
+    let a = lu.as_slice();
     for (k, &p) in pivots.iter().enumerate() {
         x.swap(k, p);
     }
     for j in 0..n {
         let xj = x[j];
-        for i in j + 1..n {
-            x[i] -= lu[(i, j)] * xj;
+        for (xi, l) in x[j + 1..].iter_mut().zip(&a[j * n + j + 1..(j + 1) * n]) {
+            *xi -= l * xj;
         }
     }
     for j in (0..n).rev() {
-        x[j] /= lu[(j, j)];
+        x[j] /= a[j * n + j];
         let xj = x[j];
-        for i in 0..j {
-            x[i] -= lu[(i, j)] * xj;
+        for (xi, u) in x[..j].iter_mut().zip(&a[j * n..j * n + j]) {
+            *xi -= u * xj;
         }
     }
 }
@@ -206,6 +275,24 @@ mod tests {
             let mut indefinite = m.clone();
             indefinite[(n - 1, n - 1)] = -1e3;
             assert!(!solve_spd_in_place(&indefinite, &mut x.clone()), "n = {n}");
+        }
+    }
+
+    /// Both inverse paths (Gauss–Jordan at 7×7, LU at 20×20) on a matrix that needs pivoting
+    /// (a zero leading entry): A·A⁻¹ = I to rounding; a matrix with a zero column is refused.
+    #[test]
+    fn inverse_on_both_paths() {
+        for n in [7, 20] {
+            let mut a = DMatrix::from_fn(n, n, |i, j| ((i * 5 + j * 3) % 7) as f64 - 3.0);
+            a += DMatrix::identity(n, n) * 0.5;
+            a[(0, 0)] = 0.0;
+            let (mut lu, mut inverse) = (Lu::new(n), DMatrix::zeros(n, n));
+            assert!(lu.inverse(&a, &mut inverse), "n = {n}");
+            let residual = (&a * &inverse - DMatrix::identity(n, n)).amax();
+            assert!(residual < 1e-12, "n = {n}: {residual}");
+            let mut singular = a.clone();
+            singular.column_mut(1).fill(0.0);
+            assert!(!lu.inverse(&singular, &mut inverse), "n = {n}");
         }
     }
 }

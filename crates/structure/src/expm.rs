@@ -8,9 +8,7 @@
 //!
 //! The Magnus step calls this at every step on a 2n×2n matrix; nalgebra's `exp` does the same
 //! algorithm (with Higham's 2009 refinements) but allocates every intermediate, which at n = 6
-//! cost about as much as the arithmetic. Up to [`crate::dense::PLAIN_LOOPS_UP_TO`] the products and the
-//! LU are plain loops; above it matrixmultiply's packed kernel and faer's blocked LU (see
-//! [`crate::dense`]).
+//! cost about as much as the arithmetic. The products and the LU are [`crate::dense`]'s.
 
 use crate::dense::{Lu, gemm};
 use nalgebra::{DMatrix, DVector};

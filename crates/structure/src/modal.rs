@@ -11,6 +11,7 @@
 //! kinetic-energy share in the rigid coordinates; they never count as growth or divergence.
 
 use crate::assembly::SystemMatrices;
+use crate::dense::solve_spd_in_place;
 use crate::eigenbasis::Eigenbasis;
 use crate::error::StructureError;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -168,13 +169,12 @@ pub fn eigen_general(
 
 /// Modal assurance criterion |aᴴb|²/(‖a‖²‖b‖²) in [0, 1].
 pub fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
-    mac_with_norms(a, b, a.norm_squared() * b.norm_squared())
-}
-
-/// [`mac`] given ‖a‖²‖b‖² (`norms`).
-pub fn mac_with_norms(a: &DVector<C64>, b: &DVector<C64>, norms: f64) -> f64 {
-    let num = a.dotc(b).norm_sqr();
-    if norms > 0.0 { num / norms } else { 0.0 }
+    let norms = a.norm_squared() * b.norm_squared();
+    if norms > 0.0 {
+        a.dotc(b).norm_sqr() / norms
+    } else {
+        0.0
+    }
 }
 
 /// Frozen-time analysis of M q̈ + C q̇ + K q = 0 with `rigid_count` rigid functions first.
@@ -205,10 +205,6 @@ struct CarriedBasis(Option<Eigenbasis>);
 /// rounding.
 const REFINED_TO: f64 = 1e-3;
 
-/// Largest eigenproblem solved afresh at every analysis: the unblocked solver is cheaper than
-/// a refinement up to about this size (measured on the boost's tracking, 2026-12-15).
-const REFINE_ABOVE: usize = 12;
-
 /// Most Newton steps of a refinement (from a correction of 10⁻², 4 steps reach 10⁻³²).
 const REFINE_STEPS: usize = 4;
 
@@ -220,15 +216,10 @@ impl CarriedBasis {
         a: &DMatrix<f64>,
         t_s: f64,
     ) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
-        if a.nrows() <= REFINE_ABOVE {
-            // The unblocked solve is cheaper than a refinement at this size.
-            return eigen_general(a, t_s);
-        }
         if let Some(b) = self.0.as_mut()
             && b.refine(a, REFINED_TO, REFINE_STEPS)
         {
-            let vectors = b.v.column_iter().map(|c| c.into_owned()).collect();
-            return Ok((b.values.clone(), vectors));
+            return Ok((b.values.clone(), b.vectors()));
         }
         let (values, vectors) = eigen_general(a, t_s)?;
         self.0 = Eigenbasis::from_pairs(&values, &vectors, t_s).ok();
@@ -258,16 +249,18 @@ pub fn analyze_from(
             }
         })
         .collect();
-    let chol = m
-        .mass
-        .clone()
-        .cholesky()
-        .ok_or_else(|| StructureError::Numerical {
+    // M⁻¹[K | C] in one SPD solve.
+    let mut rhs = DMatrix::zeros(n, 2 * n);
+    rhs.columns_mut(0, n).copy_from(&m.stiffness);
+    rhs.columns_mut(n, n).copy_from(&m.damping);
+    if !solve_spd_in_place(&m.mass, &mut rhs) {
+        return Err(StructureError::Numerical {
             t_s,
             message: "mass matrix is not positive definite".into(),
-        })?;
-    let minv_k = chol.solve(&m.stiffness);
-    let minv_c = chol.solve(&m.damping);
+        });
+    }
+    let minv_k = rhs.columns(0, n).into_owned();
+    let minv_c = rhs.columns(n, n);
     let participation = |shape: &DVector<C64>| rigid_participation(&m.mass, shape, rigid_count);
 
     let (mu, vectors) = warm.undamped.eigenpairs(&minv_k, t_s)?;

@@ -8,7 +8,7 @@
 //! of the match is reported as its quality. The full model and M⁻¹K are tracked separately; the
 //! diagonal metric belongs to basis function j by definition.
 
-use crate::modal::{C64, FrozenModes, ModeKind, mac_with_norms};
+use crate::modal::{C64, FrozenModes, ModeKind};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -56,7 +56,32 @@ fn initial_order(kinds: &[ModeKind]) -> Vec<usize> {
 /// For each previous shape (by number), the index of its new mode, and the MAC of the match.
 fn assign(previous: &[DVector<C64>], new: &[DVector<C64>]) -> Vec<(usize, f64)> {
     let n = previous.len();
-    // MAC with the squared norms taken once per shape, not once per pair.
+    let score = mac_matrix(previous, new);
+    let cost: Vec<Vec<f64>> = score
+        .iter()
+        .map(|row| row.iter().map(|s| 1.0 - s).collect())
+        .collect();
+    let columns = hungarian(&cost);
+    (0..n).map(|i| (columns[i], score[i][columns[i]])).collect()
+}
+
+/// MAC of every pair, |pᵢᴴsⱼ|²/(‖pᵢ‖²‖sⱼ‖²), the dot products as one complex product PᴴS
+/// (faer's kernel) and each shape's norm once.
+fn mac_matrix(previous: &[DVector<C64>], new: &[DVector<C64>]) -> Vec<Vec<f64>> {
+    let columns = |shapes: &[DVector<C64>]| {
+        let rows = shapes.first().map_or(0, |s| s.len());
+        faer::Mat::<C64>::from_fn(rows, shapes.len(), |i, j| shapes[j][i])
+    };
+    let (p, s) = (columns(previous), columns(new));
+    let mut dots = faer::Mat::<C64>::zeros(previous.len(), new.len());
+    faer::linalg::matmul::matmul(
+        dots.as_mut(),
+        faer::Accum::Replace,
+        p.as_ref().adjoint(),
+        s.as_ref(),
+        C64::new(1.0, 0.0),
+        faer::Par::Seq,
+    );
     let squared = |shapes: &[DVector<C64>]| -> Vec<f64> {
         shapes
             .iter()
@@ -64,22 +89,20 @@ fn assign(previous: &[DVector<C64>], new: &[DVector<C64>]) -> Vec<(usize, f64)> 
             .collect()
     };
     let (previous_norms, new_norms) = (squared(previous), squared(new));
-    let score: Vec<Vec<f64>> = previous
-        .iter()
-        .zip(&previous_norms)
-        .map(|(p, &pn)| {
-            new.iter()
-                .zip(&new_norms)
-                .map(|(s, &sn)| mac_with_norms(p, s, pn * sn))
+    (0..previous.len())
+        .map(|i| {
+            (0..new.len())
+                .map(|j| {
+                    let norms = previous_norms[i] * new_norms[j];
+                    if norms > 0.0 {
+                        dots[(i, j)].norm_sqr() / norms
+                    } else {
+                        0.0
+                    }
+                })
                 .collect()
         })
-        .collect();
-    let cost: Vec<Vec<f64>> = score
-        .iter()
-        .map(|row| row.iter().map(|s| 1.0 - s).collect())
-        .collect();
-    let columns = hungarian(&cost);
-    (0..n).map(|i| (columns[i], score[i][columns[i]])).collect()
+        .collect()
 }
 
 impl ModeTracker {
@@ -169,11 +192,12 @@ pub fn hungarian(cost: &[Vec<f64>]) -> Vec<usize> {
     let mut v = vec![0.0; n + 1];
     let mut row_of = vec![0usize; n + 1];
     let mut way = vec![0usize; n + 1];
+    let (mut minv, mut used) = (vec![inf; n + 1], vec![false; n + 1]);
     for i in 1..=n {
         row_of[0] = i;
         let mut j0 = 0;
-        let mut minv = vec![inf; n + 1];
-        let mut used = vec![false; n + 1];
+        minv.fill(inf);
+        used.fill(false);
         loop {
             used[j0] = true;
             let i0 = row_of[j0];

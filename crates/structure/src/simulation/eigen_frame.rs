@@ -18,7 +18,9 @@
 //! The eigenbasis V, Λ of A₀ is the last step's, refined to c by one Newton step
 //! ([`crate::eigenbasis`]), with the coupling R = V⁻¹A₀V − Λ it leaves kept in Ω̃ through
 //! W₀(d) = ∫ e^{τd} dτ; a full eigen-solve where there is no basis or the refinement's
-//! correction is too large.
+//! correction is too large. The basis is held in its real form V = V_r T: every O(n³) product
+//! (the similarities, exp(Ω̃), S) is real, and only the O(n²) work — the Filon weights and
+//! e^{hΛ/2} — is done in the complex frame.
 //!
 //! Where the frozen eigenvectors are close to dependent (κ₁(V) > 10¹⁰: near a coalescence or
 //! a divergence, where A₀ is close to defective), the eigen-solve fails, or 2¹⁰ steps per
@@ -30,7 +32,7 @@ use super::magnus::Magnus;
 use super::response::{Response, StepCounts};
 use super::worst_case::{Propagator, normalise};
 use crate::dense::gemm;
-use crate::eigenbasis::{Eigenbasis, one_norm, product};
+use crate::eigenbasis::{Eigenbasis, one_norm};
 use crate::error::StructureError;
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -63,23 +65,31 @@ pub(super) struct EigenFrame {
     magnus: Magnus,
 }
 
-/// The complex buffers of one step's frame.
+/// The buffers of one step's frame: real (the basis's real form) and complex (the
+/// eigenframe proper, where the Filon weights apply).
 struct Frame {
-    change: DMatrix<C64>,
-    product: DMatrix<C64>,
-    b1: DMatrix<C64>,
-    b2: DMatrix<C64>,
+    change: DMatrix<f64>,
+    product: DMatrix<f64>,
+    /// X̃₁ and X̃₂ in the real form, and in the complex frame.
+    b1: DMatrix<f64>,
+    b2: DMatrix<f64>,
+    b1_complex: DMatrix<C64>,
+    b2_complex: DMatrix<C64>,
+    /// Ω̃ in the complex frame (X(c) there first), then in the real form.
     omega: DMatrix<C64>,
-    square: DMatrix<C64>,
-    exp: DMatrix<C64>,
-    work: DMatrix<C64>,
+    omega_real: DMatrix<f64>,
+    /// e^{hΛ/2} exp(Ω̃) e^{hΛ/2} in the complex frame.
+    middle: DMatrix<C64>,
+    square: DMatrix<f64>,
+    exp: DMatrix<f64>,
+    work: DMatrix<f64>,
     /// e^{λh/2} and e^{−λh/2} of each eigenvalue.
     half: Vec<C64>,
     half_inverse: Vec<C64>,
-    /// The lower half of a change of A_z (n×2n), it times V, and V⁻¹'s right half (2n×n).
-    lower_change: DMatrix<C64>,
-    lower_product: DMatrix<C64>,
-    inverse_right: DMatrix<C64>,
+    /// The lower half of a change of A_z (n×2n), it times V_r, and V_r⁻¹'s right half (2n×n).
+    lower_change: DMatrix<f64>,
+    lower_product: DMatrix<f64>,
+    inverse_right: DMatrix<f64>,
 }
 
 /// What an attempt at an output interval gave.
@@ -118,19 +128,23 @@ impl EigenFrame {
             basis: None,
             last_midpoint: None,
             frame: Frame {
-                change: complex(),
-                product: complex(),
-                b1: complex(),
-                b2: complex(),
+                change: real(),
+                product: real(),
+                b1: real(),
+                b2: real(),
+                b1_complex: complex(),
+                b2_complex: complex(),
                 omega: complex(),
-                square: complex(),
-                exp: complex(),
-                work: complex(),
+                omega_real: real(),
+                middle: complex(),
+                square: real(),
+                exp: real(),
+                work: real(),
                 half: Vec::with_capacity(size),
                 half_inverse: Vec::with_capacity(size),
-                lower_change: DMatrix::from_element(size / 2, size, C64::new(0.0, 0.0)),
-                lower_product: DMatrix::from_element(size / 2, size, C64::new(0.0, 0.0)),
-                inverse_right: DMatrix::from_element(size, size / 2, C64::new(0.0, 0.0)),
+                lower_change: DMatrix::zeros(size / 2, size),
+                lower_product: DMatrix::zeros(size / 2, size),
+                inverse_right: DMatrix::zeros(size, size / 2),
             },
             magnus: Magnus::new(size, tolerance),
         }
@@ -244,25 +258,31 @@ impl EigenFrame {
         let size = basis.values.len();
         // X̃₁ = V⁻¹D₁V, D₁ = (A(s₁) − A(s₀))/h; X̃₂ = V⁻¹D₂V, D₂ = 2(A(s₁) + A(s₀) − 2A(c))/h².
         let (a0, am, a1) = (&self.a_start, &self.a_mid, &self.a_end);
-        f.change
-            .zip_zip_apply(a0, a1, |o, s, e| *o = C64::new((e - s) / h, 0.0));
+        f.change.zip_zip_apply(a0, a1, |o, s, e| *o = (e - s) / h);
         f.similar(Target::First, basis);
         let curvature = 2.0 / (h * h);
         for ((o, (s, e)), m) in f.change.iter_mut().zip(a0.iter().zip(a1)).zip(am.iter()) {
-            *o = C64::new((e + s - 2.0 * m) * curvature, 0.0);
+            *o = (e + s - 2.0 * m) * curvature;
         }
         f.similar(Target::Second, basis);
         self.last_midpoint = Some(c);
+        // Into the complex frame: X̃₁, X̃₂ and X(c) (O(n²) each).
+        basis.to_complex(&f.b1, &mut f.b1_complex);
+        basis.to_complex(&f.b2, &mut f.b2_complex);
+        basis.to_complex(&basis.x, &mut f.omega);
         // Ω̃ᵢⱼ with e^{±xλ} (x = h/2) taken once per eigenvalue; R = X(c) − diag X(c), the
         // refined basis's residual coupling, enters through W₀.
-        let (lambda, residual) = (&basis.values, &basis.x);
+        let lambda = &basis.values;
         let x = 0.5 * h;
         f.half.clear();
         f.half.extend(lambda.iter().map(|l| (l * x).exp()));
         f.half_inverse.clear();
         f.half_inverse.extend(lambda.iter().map(|l| (-l * x).exp()));
-        for j in 0..size {
-            for i in 0..size {
+        // Ω̃ comes from a real generator, Ω̃ₖ̄ᵢ̄ = conj Ω̃ₖᵢ: the rows i ≤ ī are computed and
+        // the partners' rows are their conjugates.
+        let partners = basis.partners();
+        for (i, i_bar) in basis.leading() {
+            for j in 0..size {
                 let (w0, w1, w2) = filon(
                     lambda[j] - lambda[i],
                     x,
@@ -272,9 +292,13 @@ impl EigenFrame {
                 let coupling = if i == j {
                     C64::new(0.0, 0.0)
                 } else {
-                    residual[(i, j)] * w0
+                    f.omega[(i, j)] * w0
                 };
-                f.omega[(i, j)] = coupling + f.b1[(i, j)] * w1 + f.b2[(i, j)] * w2;
+                let entry = coupling + f.b1_complex[(i, j)] * w1 + f.b2_complex[(i, j)] * w2;
+                f.omega[(i, j)] = entry;
+                if i_bar != i {
+                    f.omega[(i_bar, partners[j])] = entry.conj();
+                }
             }
         }
         let generator = one_norm(&f.omega);
@@ -282,15 +306,19 @@ impl EigenFrame {
             // Far outside the estimate's range: let the step control cut h.
             return Ok(FrameStep::Ready(f64::INFINITY));
         }
+        // exp(Ω̃) in the real form (T⁻¹ exp(Ω̃_r) T = exp(T⁻¹Ω̃_rT)), e^{hΛ/2} either side in
+        // the complex frame, and back: the middle of S, real, then S = V_r·it·V_r⁻¹.
+        basis.to_real(&mut f.omega, &mut f.omega_real);
         taylor_exp(f, generator);
+        basis.to_complex(&f.exp, &mut f.middle);
         for j in 0..size {
             for i in 0..size {
-                f.exp[(i, j)] *= f.half[i] * f.half[j];
+                f.middle[(i, j)] *= f.half[i] * f.half[j];
             }
         }
-        product(&mut f.work, &basis.v, &f.exp);
-        product(&mut f.exp, &f.work, &basis.v_inverse);
-        self.steps[slot].zip_apply(&f.exp, |o, s| *o = s.re);
+        basis.to_real(&mut f.middle, &mut f.exp);
+        gemm(&mut f.work, 1.0, &basis.v, &f.exp, 0.0);
+        gemm(&mut self.steps[slot], 1.0, &f.work, &basis.v_inverse, 0.0);
         if self.steps[slot].iter().any(|x| !x.is_finite()) {
             // e^{hΛ/2} overflowed: growth far beyond what one step can hold.
             return Ok(FrameStep::IllConditioned);
@@ -355,24 +383,30 @@ impl Frame {
         };
         let size = self.change.nrows();
         let n = size / 2;
-        let upper_zero =
-            (0..size).all(|j| (0..n).all(|i| self.change[(i, j)] == C64::new(0.0, 0.0)));
+        let upper_zero = (0..size).all(|j| (0..n).all(|i| self.change[(i, j)] == 0.0));
         if !upper_zero {
-            product(&mut self.product, &self.change, &basis.v);
-            product(out, &basis.v_inverse, &self.product);
+            gemm(&mut self.product, 1.0, &self.change, &basis.v, 0.0);
+            gemm(out, 1.0, &basis.v_inverse, &self.product, 0.0);
             return;
         }
         let lower = self.change.rows(n, size - n);
         self.lower_change.copy_from(&lower);
-        product(&mut self.lower_product, &self.lower_change, &basis.v);
+        gemm(
+            &mut self.lower_product,
+            1.0,
+            &self.lower_change,
+            &basis.v,
+            0.0,
+        );
         self.inverse_right
             .copy_from(&basis.v_inverse.columns(n, size - n));
-        product(out, &self.inverse_right, &self.lower_product);
+        gemm(out, 1.0, &self.inverse_right, &self.lower_product, 0.0);
     }
 }
 
-/// exp(Ω̃) into `f.exp` by its Taylor series to the smallest degree p with
-/// ‖Ω̃‖₁^{p+1}/(p+1)! ≤ 10⁻¹⁷ (‖Ω̃‖₁ < 0.5, so p ≤ 13), evaluated in powers of Ω̃²
+/// exp(Ω̃_r) (`f.omega_real`, Ω̃ in the real form) into `f.exp` by its Taylor series to the
+/// smallest degree p with ‖Ω̃‖₁^{p+1}/(p+1)! ≤ 10⁻¹⁷ (‖Ω̃‖₁ < 0.5 in the complex frame, so
+/// p ≤ 13; in the real form the remainder is at most κ₁(T) = 2 times that), in powers of Ω̃²
 /// (Paterson & Stockmeyer 1973): Σ cₖΩ̃ᵏ = B₀ + Ω̃²(B₁ + Ω̃²(… + Ω̃²B_m)) with
 /// Bⱼ = c₂ⱼI + c₂ⱼ₊₁Ω̃ and the last block up to c_pΩ̃², so 1 + ⌈p/2⌉ − 1 products instead of p
 /// (2 at the boost's usual p = 4).
@@ -384,7 +418,7 @@ fn taylor_exp(f: &mut Frame, norm: f64) {
     }
     let coefficient = |k: usize| 1.0 / (1..=k).map(|i| i as f64).product::<f64>();
     // Ω̃² into `square` (unused at p = 1, where ‖Ω̃‖₁ < 5e-9).
-    product(&mut f.square, &f.omega, &f.omega);
+    gemm(&mut f.square, 1.0, &f.omega_real, &f.omega_real, 0.0);
     let blocks = degree.div_ceil(2).saturating_sub(1);
     // R = the last block: degrees 2m … p as c I + c' Ω̃ + c'' Ω̃².
     let last = 2 * blocks;
@@ -395,21 +429,21 @@ fn taylor_exp(f: &mut Frame, norm: f64) {
             0.0
         }
     });
-    f.exp.zip_zip_apply(&f.omega, &f.square, |o, w, s| {
+    f.exp.zip_zip_apply(&f.omega_real, &f.square, |o, w, s| {
         *o = w * weights[1] + s * weights[2];
     });
     add_identity(&mut f.exp, weights[0]);
     for j in (0..blocks).rev() {
-        product(&mut f.work, &f.square, &f.exp);
+        gemm(&mut f.work, 1.0, &f.square, &f.exp, 0.0);
         let (c0, c1) = (coefficient(2 * j), coefficient(2 * j + 1));
         f.exp
-            .zip_zip_apply(&f.work, &f.omega, |o, r, w| *o = r + w * c1);
+            .zip_zip_apply(&f.work, &f.omega_real, |o, r, w| *o = r + w * c1);
         add_identity(&mut f.exp, c0);
     }
 }
 
 /// m ← m + c·I.
-fn add_identity(m: &mut DMatrix<C64>, c: f64) {
+fn add_identity(m: &mut DMatrix<f64>, c: f64) {
     for i in 0..m.nrows() {
         m[(i, i)] += c;
     }
@@ -423,7 +457,8 @@ fn filon(d: C64, x: f64, exp_xd: C64, exp_minus_xd: C64) -> (C64, C64, C64) {
     let xd = d * x;
     if xd.norm_sqr() < 1.0 {
         // W₀ = Σ_{k even} dᵏ/k! · 2x^{k+1}/(k+1), W₁ = Σ_{k odd} dᵏ/k! · 2x^{k+2}/(k+2),
-        // W₂ = Σ_{k even} dᵏ/k! · 2x^{k+3}/(k+3); (xd)ᵏ/k! < 1/k! ≤ 1e-19 beyond k = 21.
+        // W₂ = Σ_{k even} dᵏ/k! · 2x^{k+3}/(k+3); the terms (xd)ᵏ/k! fall from k = 1 on
+        // (|xd| < 1), so the sum stops at the first below 1e-20 (all of them beyond k = 21).
         let zero = C64::new(0.0, 0.0);
         let (mut w0, mut w1, mut w2) = (zero, zero, zero);
         let mut term = C64::new(1.0, 0.0); // (xd)ᵏ/k!
@@ -435,15 +470,18 @@ fn filon(d: C64, x: f64, exp_xd: C64, exp_minus_xd: C64) -> (C64, C64, C64) {
                 w2 += term * (2.0 * x * x * x / (k as f64 + 3.0));
             }
             term *= xd / (k as f64 + 1.0);
+            if term.norm_sqr() < 1e-40 {
+                break;
+            }
         }
         return (w0, w1, w2);
     }
-    let (ch, sh) = ((exp_xd + exp_minus_xd) * 0.5, (exp_xd - exp_minus_xd) * 0.5);
+    // The same forms nested in r = 1/d: W₀ = 2r sinh, W₁ = r(2x cosh − W₀), W₂ = x²W₀ − 2rW₁
+    // (three complex products and one division).
     let r = C64::new(1.0, 0.0) / d;
-    let (sr, cr) = (sh * r, ch * r);
-    let w0 = sr * 2.0;
-    let w1 = cr * (2.0 * x) - sr * r * 2.0;
-    let w2 = sr * (2.0 * x * x) - cr * r * (4.0 * x) + sr * r * r * 4.0;
+    let w0 = (exp_xd - exp_minus_xd) * r;
+    let w1 = ((exp_xd + exp_minus_xd) * x - w0) * r;
+    let w2 = w0 * (x * x) - w1 * r * 2.0;
     (w0, w1, w2)
 }
 

@@ -3,19 +3,19 @@
 //! amplification any unit initial state reaches by t (so g(t) ≤ G(t) for every z(0)).
 //!
 //! Φ is kept with Frobenius norm 1 and its scale accumulated as a log, as g is, so nothing
-//! overflows over a flight that grows by e³⁰⁰⁰. σ_max at each output sample comes from a power
-//! iteration on ΦᵀΦ started from the previous sample's singular vector (Φ changes little in
-//! one output interval, so two or three products suffice); the optimal initial state and the
-//! finite-time growth exponents come from a full SVD, at the onset and at the end only.
+//! overflows over a flight that grows by e³⁰⁰⁰. σ_max at each output sample comes from a
+//! subspace iteration with two vectors on ΦᵀΦ started from the previous sample's pair (Φ
+//! changes little in one output interval, so a few steps suffice); the optimal initial state
+//! and the finite-time growth exponents come from a full SVD, at the onset and at the end only.
 
 use super::summary::WorstCaseSummary;
 use crate::error::StructureError;
 use nalgebra::{DMatrix, DVector};
 
-/// Most power-iteration products per sample.
-const MAX_POWER_STEPS: usize = 64;
-/// The power iteration stops when σ² changes by less than this, relatively.
-const POWER_TOLERANCE: f64 = 1e-14;
+/// Most subspace-iteration steps per sample.
+const MAX_SUBSPACE_STEPS: usize = 64;
+/// The subspace iteration stops when the Ritz value σ² changes by less than this, relatively.
+const SUBSPACE_TOLERANCE: f64 = 1e-14;
 /// Singular values below this fraction of σ_max are lost to rounding in the normalised Φ; their
 /// growth exponents are not reported.
 const RESOLVABLE: f64 = 1e-10;
@@ -24,9 +24,12 @@ const RESOLVABLE: f64 = 1e-10;
 pub(super) struct Propagator {
     pub(super) phi: DMatrix<f64>,
     pub(super) log_scale: f64,
-    /// The leading right singular vector of the last sample (the power iteration's start).
+    /// The leading right singular vector of the last sample and a second orthonormal to it
+    /// (the subspace iteration's start).
     leading: DVector<f64>,
+    second: DVector<f64>,
     scratch: DVector<f64>,
+    scratch_second: DVector<f64>,
 }
 
 /// The optimal initial state at one time: the unit z(0) that reaches G there.
@@ -44,7 +47,9 @@ impl Propagator {
             phi: DMatrix::identity(size, size) / root,
             log_scale: root.ln(),
             leading: DVector::from_element(size, 1.0 / root),
+            second: DVector::from_fn(size, |i, _| if i % 2 == 0 { 1.0 } else { -1.0 } / root),
             scratch: DVector::zeros(size),
+            scratch_second: DVector::zeros(size),
         }
     }
 
@@ -55,33 +60,76 @@ impl Propagator {
         Ok(())
     }
 
-    /// G(t) = ln σ_max(Φ), by the power iteration on ΦᵀΦ from the last sample's vector; by
-    /// the SVD when that has not converged in [`MAX_POWER_STEPS`] (σ₁ and σ₂ close together).
+    /// G(t) = ln σ_max(Φ), by subspace iteration with two vectors on ΦᵀΦ from the last
+    /// sample's pair ([`Self::subspace_iteration`]); by the SVD when that has not converged
+    /// in [`MAX_SUBSPACE_STEPS`] (σ₁, σ₂ and σ₃ close together).
     pub(super) fn log_growth(&mut self) -> f64 {
-        let mut v = std::mem::take(&mut self.leading);
-        let mut sigma2 = 0.0_f64;
-        let mut converged = false;
-        for _ in 0..MAX_POWER_STEPS {
-            self.scratch.gemv(1.0, &self.phi, &v, 0.0);
-            let next = self.scratch.norm_squared();
-            v.gemv_tr(1.0, &self.phi, &self.scratch, 0.0);
-            let norm = v.norm();
-            if !(norm.is_finite() && norm > 0.0) {
-                break;
-            }
-            v.unscale_mut(norm);
-            converged = (next - sigma2).abs() <= POWER_TOLERANCE * next;
-            sigma2 = next;
-            if converged {
-                break;
-            }
-        }
-        self.leading = v;
-        if !converged && let Some((sigma, v)) = self.largest_singular() {
+        let (mut sigma2, converged) = self.subspace_iteration();
+        if converged.is_none()
+            && let Some((sigma, v)) = self.largest_singular()
+        {
             self.leading = v;
             sigma2 = sigma * sigma;
         }
         self.log_scale + 0.5 * sigma2.ln()
+    }
+
+    /// σ_max² of Φ by subspace iteration with two vectors on ΦᵀΦ from the last sample's pair,
+    /// with Rayleigh–Ritz on the pair, and the steps it took when the Ritz value converged
+    /// (None after [`MAX_SUBSPACE_STEPS`]). Two vectors, because a growing oscillatory mode
+    /// has two nearly equal singular values: one vector converges at the rate (σ₂/σ₁)², which
+    /// is then slow, the pair at (σ₃/σ₁)². The pair is left as the next sample's start.
+    fn subspace_iteration(&mut self) -> (f64, Option<usize>) {
+        let (mut q1, mut q2) = (
+            std::mem::take(&mut self.leading),
+            std::mem::take(&mut self.second),
+        );
+        let (w1, w2) = (&mut self.scratch, &mut self.scratch_second);
+        let mut sigma2 = 0.0_f64;
+        let mut converged = None;
+        for step in 1..=MAX_SUBSPACE_STEPS {
+            w1.gemv(1.0, &self.phi, &q1, 0.0);
+            w2.gemv(1.0, &self.phi, &q2, 0.0);
+            // The Ritz pair of ΦᵀΦ on span{q₁, q₂}: the larger eigenvalue θ of the 2×2
+            // H = [wᵢ·wⱼ] and its eigenvector (c, s).
+            let (a, b, d) = (w1.norm_squared(), w1.dot(w2), w2.norm_squared());
+            let theta = 0.5 * (a + d) + (0.25 * (a - d).powi(2) + b * b).sqrt();
+            let (c, s) = {
+                let (x, y) = if (theta - d).abs() >= (theta - a).abs() {
+                    (theta - d, b)
+                } else {
+                    (b, theta - a)
+                };
+                let r = x.hypot(y);
+                if r > 0.0 { (x / r, y / r) } else { (1.0, 0.0) }
+            };
+            // ΦᵀΦ on the Ritz vectors, orthonormalised: the next pair.
+            q1.gemv_tr(1.0, &self.phi, w1, 0.0);
+            q2.gemv_tr(1.0, &self.phi, w2, 0.0);
+            w1.copy_from(&q1);
+            q1.axpy(s, &q2, c);
+            q2.axpy(-s, w1, c);
+            let norm = q1.norm();
+            if !(norm.is_finite() && norm > 0.0 && theta.is_finite()) {
+                break;
+            }
+            q1.unscale_mut(norm);
+            let overlap = q1.dot(&q2);
+            q2.axpy(-overlap, &q1, 1.0);
+            let norm2 = q2.norm();
+            if norm2 > 0.0 {
+                q2.unscale_mut(norm2);
+            }
+            let settled = (theta - sigma2).abs() <= SUBSPACE_TOLERANCE * theta;
+            sigma2 = theta;
+            if settled {
+                converged = Some(step);
+                break;
+            }
+        }
+        self.leading = q1;
+        self.second = q2;
+        (sigma2, converged)
     }
 
     /// σ_max(phi) and its right singular vector, from the SVD.
@@ -214,15 +262,25 @@ mod tests {
         (p, v)
     }
 
+    /// The subspace iteration itself (not its SVD fallback) finds σ_max: from the start vectors
+    /// (σ₂/σ₁ = 0.93, σ₃/σ₁ = 0.29: the pair converges at (σ₃/σ₁)², one vector would not in
+    /// the allowed steps), then warm from its own pair in two steps (one to form θ, one to see
+    /// it unchanged); the SVD gives the same vector and the exponents.
     #[test]
-    fn power_iteration_and_svd_find_sigma_max_and_its_vector() {
+    fn subspace_iteration_and_svd_find_sigma_max_and_its_vector() {
         let (mut p, v) = known(&[7.0, 6.5, 2.0, 1.0, 0.5, 1e-3], 0x51);
-        // From the start vector (σ₂/σ₁ = 0.93: the power iteration alone would stop short, the
-        // SVD finishes), then warm: the same value.
+        let (sigma2, steps) = p.subspace_iteration();
+        assert!(steps.is_some(), "not converged: {sigma2}");
+        assert!((0.5 * sigma2.ln() + p.log_scale - 7f64.ln()).abs() < 1e-12);
         for _ in 0..3 {
+            let (sigma2, steps) = p.subspace_iteration();
+            assert!(steps.is_some_and(|s| s <= 2), "{steps:?}");
+            assert!((0.5 * sigma2.ln() + p.log_scale - 7f64.ln()).abs() < 1e-12);
             let g = p.log_growth();
             assert!((g - 7f64.ln()).abs() < 1e-12, "{g}");
         }
+        let ritz: f64 = p.leading.dot(&v.column(0));
+        assert!((ritz.abs() - 1.0).abs() < 1e-6, "{ritz}");
         let leading = p.leading();
         let dot: f64 = leading
             .initial_state
