@@ -65,8 +65,6 @@ pub fn solve_spd_in_place(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> bool {
 pub struct Lu {
     factors: DMatrix<f64>,
     pivots: Vec<usize>,
-    /// [Aᵀ | I] of a Gauss–Jordan inverse, row-major.
-    augmented: Vec<f64>,
     blocked: Option<faer::linalg::solvers::PartialPivLu<f64>>,
 }
 
@@ -76,7 +74,6 @@ impl Lu {
         Self {
             factors: DMatrix::zeros(size, size),
             pivots: vec![0; size],
-            augmented: Vec::with_capacity(2 * size * size),
             blocked: None,
         }
     }
@@ -105,7 +102,7 @@ impl Lu {
     pub fn inverse(&mut self, a: &DMatrix<f64>, out: &mut DMatrix<f64>) -> bool {
         let n = a.nrows();
         if n <= PLAIN_LOOPS_UP_TO {
-            return gauss_jordan_inverse(a, &mut self.augmented, out);
+            return gauss_jordan_inverse(a, &mut self.pivots, out);
         }
         if !self.factor(a) {
             return false;
@@ -135,54 +132,53 @@ impl Lu {
     }
 }
 
-/// `out` ← `a`⁻¹ by Gauss–Jordan elimination with partial pivoting, in `augmented`. A's
-/// column-major entries are the rows of B = Aᵀ, so [B | I] is eliminated by contiguous row
-/// operations (of length 2n, not the short columns of a triangular solve), and B⁻¹'s rows are
-/// A⁻¹'s columns. False when a pivot is zero or the inverse is not finite.
-fn gauss_jordan_inverse(
-    a: &DMatrix<f64>,
-    augmented: &mut Vec<f64>,
-    out: &mut DMatrix<f64>,
-) -> bool {
+/// `out` ← `a`⁻¹ by Gauss–Jordan elimination with partial pivoting, in place (n³
+/// multiply-adds; the pivot rows in `pivots`). A's column-major entries are the rows of B = Aᵀ,
+/// so B is eliminated by contiguous row operations, and B⁻¹'s rows are A⁻¹'s columns: each
+/// step scales the pivot row by 1/pivot (its own entry becoming 1/pivot) and clears column k
+/// of the other rows (their entries becoming −factor/pivot), which leaves (PB)⁻¹ for the row
+/// interchanges P; swapping the columns back in reverse order gives B⁻¹ = (PB)⁻¹P (Press
+/// et al., *Numerical Recipes* §2.1). False when a pivot is zero or the inverse is not finite.
+fn gauss_jordan_inverse(a: &DMatrix<f64>, pivots: &mut [usize], out: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
-    let width = 2 * n;
-    augmented.clear();
-    augmented.resize(n * width, 0.0);
-    for (r, column) in a.as_slice().chunks_exact(n).enumerate() {
-        augmented[r * width..r * width + n].copy_from_slice(column);
-        augmented[r * width + n + r] = 1.0;
-    }
+    out.copy_from(a);
+    let b = out.as_mut_slice();
     for k in 0..n {
         let (p, largest) = (k..n)
-            .map(|r| (r, augmented[r * width + k].abs()))
+            .map(|r| (r, b[r * n + k].abs()))
             .fold((k, -1.0), |best, x| if x.1 > best.1 { x } else { best });
         if largest == 0.0 || !largest.is_finite() {
             return false;
         }
+        pivots[k] = p;
         if p != k {
-            for c in 0..width {
-                augmented.swap(k * width + c, p * width + c);
+            for c in 0..n {
+                b.swap(k * n + c, p * n + c);
             }
         }
-        let (before, rest) = augmented.split_at_mut(k * width);
-        let (pivot_row, after) = rest.split_at_mut(width);
+        let (before, rest) = b.split_at_mut(k * n);
+        let (pivot_row, after) = rest.split_at_mut(n);
         let pivot = pivot_row[k];
-        pivot_row[k..].iter_mut().for_each(|x| *x /= pivot);
-        let pivot_row = &pivot_row[k..];
-        for row in before
-            .chunks_exact_mut(width)
-            .chain(after.chunks_exact_mut(width))
-        {
+        pivot_row[k] = 1.0;
+        pivot_row.iter_mut().for_each(|x| *x /= pivot);
+        let pivot_row = &*pivot_row;
+        for row in before.chunks_exact_mut(n).chain(after.chunks_exact_mut(n)) {
             let factor = row[k];
             if factor != 0.0 {
-                for (x, y) in row[k..].iter_mut().zip(pivot_row) {
+                row[k] = 0.0;
+                for (x, y) in row.iter_mut().zip(pivot_row) {
                     *x -= factor * y;
                 }
             }
         }
     }
-    for (r, column) in out.as_mut_slice().chunks_exact_mut(n).enumerate() {
-        column.copy_from_slice(&augmented[r * width + n..(r + 1) * width]);
+    for k in (0..n).rev() {
+        let p = pivots[k];
+        if p != k {
+            for row in b.chunks_exact_mut(n) {
+                row.swap(k, p);
+            }
+        }
     }
     out.iter().all(|x| x.is_finite())
 }
@@ -278,11 +274,12 @@ mod tests {
         }
     }
 
-    /// Both inverse paths (Gauss–Jordan at 7×7, LU at 20×20) on a matrix that needs pivoting
-    /// (a zero leading entry): A·A⁻¹ = I to rounding; a matrix with a zero column is refused.
+    /// Both inverse paths (Gauss–Jordan at 7×7 and 12×12, LU at 20×20) on a matrix that needs
+    /// pivoting (a zero leading entry): A·A⁻¹ = I to rounding; a matrix with a zero column is
+    /// refused.
     #[test]
     fn inverse_on_both_paths() {
-        for n in [7, 20] {
+        for n in [7, 12, 20] {
             let mut a = DMatrix::from_fn(n, n, |i, j| ((i * 5 + j * 3) % 7) as f64 - 3.0);
             a += DMatrix::identity(n, n) * 0.5;
             a[(0, 0)] = 0.0;
