@@ -6,11 +6,6 @@ use clap::{CommandFactory, Parser, Subcommand};
 use hyperbeam::exit::Exit;
 use std::process::ExitCode;
 
-/// mimalloc: the frozen-time tracking thread allocates each instant's modes and the time loop
-/// frees them, and glibc's allocator serialises such cross-thread frees on an arena lock.
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 /// Flight-structure simulator of axially moving free-free beams (supersonic/hypersonic vehicles).
 #[derive(Parser)]
 #[command(name = "hyperbeam", version, about, after_help = hyperbeam::exit::TABLE)]
