@@ -133,13 +133,14 @@ impl<'a> Simulation<'a> {
             dt: 1.0 / self.config.tracking_rate_hz,
         };
         let (sender, receiver) = std::sync::mpsc::sync_channel(tracking_thread::LOOKAHEAD);
+        let (give_back, used) = std::sync::mpsc::channel();
         let (model, flight, fault) = (self.model, self.flight, self.fault);
         std::thread::scope(|scope| {
             // Owned by this closure: dropped on every exit path before the scope joins the
             // tracking thread, which then stops at its next send.
-            let mut tracking = TrackingStream::new(receiver, tracking_clock);
+            let mut tracking = TrackingStream::new(receiver, give_back, tracking_clock);
             scope.spawn(move || {
-                tracking_thread::produce(model, flight, tracking_clock, fault, sender)
+                tracking_thread::produce(model, flight, tracking_clock, fault, sender, used)
             });
             let mut run_to_end = || {
                 for k in 0..=run.outputs.count {

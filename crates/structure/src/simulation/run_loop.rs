@@ -69,6 +69,7 @@ impl RunLoop<'_> {
                     frozen_log_growth: self.events.frozen_integral,
                 })
                 .map_err(observer_error(instant.t_s))?;
+            tracking.done_with(instant);
         }
         Ok(())
     }

@@ -1,6 +1,9 @@
 //! The frozen-time tracking thread: the modes at t = m/rate, computed ahead of the time loop
 //! on the other core, tracked by MAC, and handed over in order through a bounded channel, in
-//! batches (one wake-up of the loop per batch, not per instant).
+//! batches (one wake-up of the loop per batch, not per instant). The loop hands the instants
+//! it has used back, and the tracking thread frees them: an allocation freed by the thread
+//! that made it goes back to that thread's cache, where a free from the other thread takes
+//! the allocator's arena lock against the tracking thread's own allocations.
 
 use super::dynamics::with_state;
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
@@ -9,7 +12,7 @@ use crate::fault::{FaultKind, InjectedFault};
 use crate::modal::{FrozenModes, WarmStart, analyze_from};
 use crate::tracking::{ModeTracker, TrackedMode};
 use std::collections::VecDeque;
-use std::sync::mpsc::{Receiver, SyncSender};
+use std::sync::mpsc::{Receiver, Sender, SyncSender};
 use trajectory::{Flight, FlightState};
 
 /// How far (in batches) the tracking thread may run ahead of the loop.
@@ -46,13 +49,15 @@ pub(super) struct TrackingClock {
 }
 
 /// The tracking thread: frozen-time analyses in order into `sender` (it stops after a
-/// failure or when the receiver is gone).
+/// failure or when the receiver is gone); the instants the loop has used come back on
+/// `used`, to be freed here.
 pub(super) fn produce(
     model: &StructuralModel,
     flight: &Flight,
     clock: TrackingClock,
     fault: Option<InjectedFault>,
     sender: SyncSender<Batch>,
+    used: Receiver<Vec<TrackingInstant>>,
 ) {
     let mut batch = Vec::with_capacity(BATCH);
     let (rigid, t_end) = (model.basis().rigid_count(), flight.t_end_s());
@@ -95,6 +100,7 @@ pub(super) fn produce(
         let failed = result.is_err();
         batch.push(result);
         if failed || batch.len() == BATCH || index == clock.count {
+            used.try_iter().for_each(drop);
             let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH));
             if sender.send(full).is_err() || failed {
                 return;
@@ -110,16 +116,36 @@ pub(super) struct TrackingStream {
     pending: VecDeque<Result<TrackingInstant, StructureError>>,
     clock: TrackingClock,
     next: u64,
+    /// Used instants, sent back to the tracking thread a batch at a time.
+    used: Vec<TrackingInstant>,
+    give_back: Sender<Vec<TrackingInstant>>,
 }
 
 impl TrackingStream {
-    /// The stream of `clock`'s instants arriving on `receiver`.
-    pub(super) fn new(receiver: Receiver<Batch>, clock: TrackingClock) -> Self {
+    /// The stream of `clock`'s instants arriving on `receiver`, the used ones going back on
+    /// `give_back`.
+    pub(super) fn new(
+        receiver: Receiver<Batch>,
+        give_back: Sender<Vec<TrackingInstant>>,
+        clock: TrackingClock,
+    ) -> Self {
         Self {
             receiver,
             pending: VecDeque::new(),
             clock,
             next: 0,
+            used: Vec::with_capacity(BATCH),
+            give_back,
+        }
+    }
+
+    /// An instant the loop is done with, to be freed by the tracking thread.
+    pub(super) fn done_with(&mut self, instant: TrackingInstant) {
+        self.used.push(instant);
+        if self.used.len() == BATCH {
+            let used = std::mem::replace(&mut self.used, Vec::with_capacity(BATCH));
+            // A tracking thread that has stopped frees nothing: the batch is dropped here.
+            let _ = self.give_back.send(used);
         }
     }
 
