@@ -182,11 +182,14 @@ def test_the_gil_is_released_during_a_run():
 
 def test_ctrl_c_raises_keyboard_interrupt_during_a_run():
     # In a child, so the SIGINT cannot reach pytest: a reference-integrator boost at 20 modes
-    # takes minutes; SIGINT after 0.5 s must end it with KeyboardInterrupt.
+    # takes minutes; SIGINT after 0.5 s must end it with KeyboardInterrupt. The child installs
+    # Python's handler itself: started from a shell's background job, it inherits SIGINT
+    # ignored, and Python then installs none (the run went on for minutes, 2026-12-18).
     code = textwrap.dedent(
         f"""
         import os, signal, threading, time, hyperbeam_sim as hb
         s = hb.Scenario.load({str(ROOT / 'scenarios/x51a-boost-ma6.toml')!r}).with_values({{"analysis.modes": 20}})
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
         start = time.perf_counter()
         try:
