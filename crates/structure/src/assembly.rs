@@ -133,6 +133,14 @@ impl SystemMatrices {
             stiffness: DMatrix::zeros(n, n),
         }
     }
+
+    /// M⁻¹[K | C] into `out` (n×2n) in one SPD solve; false when M is not positive definite.
+    pub fn solve_mass_into(&self, out: &mut DMatrix<f64>) -> bool {
+        let n = self.mass.nrows();
+        out.columns_mut(0, n).copy_from(&self.stiffness);
+        out.columns_mut(n, n).copy_from(&self.damping);
+        crate::dense::solve_spd_in_place(&self.mass, out)
+    }
 }
 
 /// The four matrices one density component contributes, per unit of its amount.

@@ -11,7 +11,6 @@
 //! kinetic-energy share in the rigid coordinates; they never count as growth or divergence.
 
 use crate::assembly::SystemMatrices;
-use crate::dense::solve_spd_in_place;
 use crate::eigenbasis::Eigenbasis;
 use crate::error::StructureError;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -169,9 +168,13 @@ pub fn eigen_general(
 
 /// Modal assurance criterion |aᴴb|²/(‖a‖²‖b‖²) in [0, 1].
 pub fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
-    let norms = a.norm_squared() * b.norm_squared();
+    mac_from(a.dotc(b), a.norm_squared() * b.norm_squared())
+}
+
+/// [`mac`] from aᴴb and ‖a‖²‖b‖² (0 for a zero vector).
+pub fn mac_from(dot: C64, norms: f64) -> f64 {
     if norms > 0.0 {
-        a.dotc(b).norm_sqr() / norms
+        dot.norm_sqr() / norms
     } else {
         0.0
     }
@@ -249,11 +252,8 @@ pub fn analyze_from(
             }
         })
         .collect();
-    // M⁻¹[K | C] in one SPD solve.
     let mut rhs = DMatrix::zeros(n, 2 * n);
-    rhs.columns_mut(0, n).copy_from(&m.stiffness);
-    rhs.columns_mut(n, n).copy_from(&m.damping);
-    if !solve_spd_in_place(&m.mass, &mut rhs) {
+    if !m.solve_mass_into(&mut rhs) {
         return Err(StructureError::Numerical {
             t_s,
             message: "mass matrix is not positive definite".into(),

@@ -8,7 +8,7 @@
 //! of the match is reported as its quality. The full model and M⁻¹K are tracked separately; the
 //! diagonal metric belongs to basis function j by definition.
 
-use crate::modal::{C64, FrozenModes, ModeKind};
+use crate::modal::{C64, FrozenModes, ModeKind, mac_from};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -92,14 +92,7 @@ fn mac_matrix(previous: &[DVector<C64>], new: &[DVector<C64>]) -> Vec<Vec<f64>> 
     (0..previous.len())
         .map(|i| {
             (0..new.len())
-                .map(|j| {
-                    let norms = previous_norms[i] * new_norms[j];
-                    if norms > 0.0 {
-                        dots[(i, j)].norm_sqr() / norms
-                    } else {
-                        0.0
-                    }
-                })
+                .map(|j| mac_from(dots[(i, j)], previous_norms[i] * new_norms[j]))
                 .collect()
         })
         .collect()

@@ -2,7 +2,6 @@
 //! (docs/model.md §5), through the flight state, the load and the assembly of M, C, K.
 
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
-use crate::dense::solve_spd_in_place;
 use crate::error::StructureError;
 use crate::fault::{FaultKind, InjectedFault};
 use nalgebra::{DMatrix, DVector};
@@ -79,14 +78,7 @@ impl<'a> Dynamics<'a> {
             self.matrices.stiffness[(n - 1, n - 1)] = f64::NAN;
         }
         self.check_finite(t)?;
-        // M⁻¹[K C] in one solve, in place.
-        self.solved
-            .view_mut((0, 0), (n, n))
-            .copy_from(&self.matrices.stiffness);
-        self.solved
-            .view_mut((0, n), (n, n))
-            .copy_from(&self.matrices.damping);
-        if !solve_spd_in_place(&self.matrices.mass, &mut self.solved) {
+        if !self.matrices.solve_mass_into(&mut self.solved) {
             return Err(StructureError::Numerical {
                 t_s: t,
                 message: format!(
