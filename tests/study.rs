@@ -416,9 +416,12 @@ print(json.dumps(t.column("analysis.modes").to_pylist()))
     );
 }
 
-/// A 24-case study of 0.1–0.2 s cases, long enough to be stopped in the middle.
+/// A 24-case study long enough to be stopped in the middle: boosts to Mach 5.9, 0.1–0.2 s a
+/// case, about 2.5 s in all on 2 cores (2026-12-18), past the first part file, which is
+/// written after 1 s (`PART_INTERVAL`). Shorter boosts (Mach 1.5: 0.7 s in all) finished
+/// before any part was written, and a test that waits for one never saw it.
 fn long_study(dir: &Path) -> PathBuf {
-    base_scenario(dir, 1.5);
+    base_scenario(dir, 5.9);
     study_file(
         dir,
         "long.study.toml",

@@ -34,17 +34,13 @@ pub fn gemm(out: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f6
 }
 
 /// `rhs` ← M⁻¹·`rhs` for a symmetric positive definite `m` (Cholesky; only its lower triangle
-/// is read above [`PLAIN_LOOPS_UP_TO`]). False when `m` is not positive definite.
+/// is read). False when `m` is not positive definite.
 pub fn solve_spd_in_place(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> bool {
     let n = m.nrows();
-    if n <= PLAIN_LOOPS_UP_TO {
-        return match m.clone().cholesky() {
-            Some(chol) => {
-                chol.solve_mut(rhs);
-                true
-            }
-            None => false,
-        };
+    if n <= PLAIN_LOOPS_UP_TO
+        && let Some(solved) = small_spd_solve(m, rhs)
+    {
+        return solved;
     }
     use faer::linalg::solvers::SolveCore;
     let matrix = faer::MatRef::from_column_major_slice(m.as_slice(), n, n);
@@ -57,6 +53,87 @@ pub fn solve_spd_in_place(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> bool {
         faer::MatMut::from_column_major_slice_mut(rhs.as_mut_slice(), n, columns),
     );
     true
+}
+
+/// [`solve_spd_in_place`] for n ≤ [`PLAIN_LOOPS_UP_TO`] and at most 2n right-hand sides:
+/// the Cholesky factor L (M = LLᵀ, from M's lower triangle) and the right-hand sides by rows
+/// on the stack, so that Ly = B and Lᵀx = y run as row operations over all the right-hand
+/// sides at once (contiguous rows of length m instead of n·m short dot products). None when
+/// the sizes do not fit.
+fn small_spd_solve(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> Option<bool> {
+    const SIZE: usize = PLAIN_LOOPS_UP_TO;
+    let (n, columns) = rhs.shape();
+    if n > SIZE || columns > 2 * SIZE {
+        return None;
+    }
+    let a = m.as_slice();
+    // L column by column (l[j·n + i] = Lᵢⱼ, i ≥ j): Lᵢⱼ = (Mᵢⱼ − Σₖ<ⱼ LᵢₖLⱼₖ)/Lⱼⱼ, as
+    // right-looking updates of the trailing lower triangle.
+    let mut l = [0.0; SIZE * SIZE];
+    l[..n * n].copy_from_slice(a);
+    for j in 0..n {
+        let d = l[j * n + j];
+        if !(d > 0.0 && d.is_finite()) {
+            return Some(false);
+        }
+        let diagonal = d.sqrt();
+        l[j * n + j] = diagonal;
+        l[j * n + j + 1..(j + 1) * n]
+            .iter_mut()
+            .for_each(|x| *x /= diagonal);
+        let (done, rest) = l.split_at_mut((j + 1) * n);
+        let column_j = &done[j * n..(j + 1) * n];
+        for k in j + 1..n {
+            let factor = column_j[k];
+            let target = &mut rest[(k - j - 1) * n..(k - j) * n];
+            for (x, y) in target[k..].iter_mut().zip(&column_j[k..]) {
+                *x -= factor * y;
+            }
+        }
+    }
+    // B by rows: rows[i·columns + c] = B(i, c).
+    let mut rows = [0.0; SIZE * 2 * SIZE];
+    let x = rhs.as_mut_slice();
+    for c in 0..columns {
+        for i in 0..n {
+            rows[i * columns + c] = x[c * n + i];
+        }
+    }
+    // Forward: row i ← (row i − Σₖ<ᵢ Lᵢₖ row k)/Lᵢᵢ, done as row i / Lᵢᵢ, then row k ← row k −
+    // Lₖᵢ row i for k > i.
+    for i in 0..n {
+        let (done, rest) = rows.split_at_mut((i + 1) * columns);
+        let row_i = &mut done[i * columns..];
+        let diagonal = l[i * n + i];
+        row_i.iter_mut().for_each(|x| *x /= diagonal);
+        for k in i + 1..n {
+            let factor = l[i * n + k];
+            let target = &mut rest[(k - i - 1) * columns..(k - i) * columns];
+            for (x, y) in target.iter_mut().zip(row_i.iter()) {
+                *x -= factor * y;
+            }
+        }
+    }
+    // Backward with Lᵀ: row i ← row i / Lᵢᵢ, then row k ← row k − Lᵢₖ row i for k < i.
+    for i in (0..n).rev() {
+        let (before, from) = rows.split_at_mut(i * columns);
+        let row_i = &mut from[..columns];
+        let diagonal = l[i * n + i];
+        row_i.iter_mut().for_each(|x| *x /= diagonal);
+        for k in 0..i {
+            let factor = l[k * n + i];
+            let target = &mut before[k * columns..(k + 1) * columns];
+            for (x, y) in target.iter_mut().zip(row_i.iter()) {
+                *x -= factor * y;
+            }
+        }
+    }
+    for c in 0..columns {
+        for i in 0..n {
+            x[c * n + i] = rows[i * columns + c];
+        }
+    }
+    Some(true)
 }
 
 /// The LU factors of a square matrix with partial pivoting, for repeated solves: plain loops
@@ -156,17 +233,18 @@ fn gauss_jordan_inverse(a: &DMatrix<f64>, pivots: &mut [usize], out: &mut DMatri
                 b.swap(k * n + c, p * n + c);
             }
         }
-        let (before, rest) = b.split_at_mut(k * n);
-        let (pivot_row, after) = rest.split_at_mut(n);
-        let pivot = pivot_row[k];
-        pivot_row[k] = 1.0;
-        pivot_row.iter_mut().for_each(|x| *x /= pivot);
-        let pivot_row = &*pivot_row;
-        for row in before.chunks_exact_mut(n).chain(after.chunks_exact_mut(n)) {
+        let pivot = b[k * n + k];
+        b[k * n + k] = 1.0;
+        b[k * n..(k + 1) * n].iter_mut().for_each(|x| *x /= pivot);
+        // The pivot row on the stack, so the other rows are plain slices (no split borrow).
+        let mut pivot_row = [0.0; PLAIN_LOOPS_UP_TO];
+        let pivot_row = &mut pivot_row[..n];
+        pivot_row.copy_from_slice(&b[k * n..(k + 1) * n]);
+        for (r, row) in b.chunks_exact_mut(n).enumerate() {
             let factor = row[k];
-            if factor != 0.0 {
+            if r != k && factor != 0.0 {
                 row[k] = 0.0;
-                for (x, y) in row.iter_mut().zip(pivot_row) {
+                for (x, y) in row.iter_mut().zip(pivot_row.iter()) {
                     *x -= factor * y;
                 }
             }

@@ -164,22 +164,22 @@ impl Eigenbasis {
     /// it). A pair's column of V has the entries of both its real columns, and the rows of V⁻¹
     /// for a pair are ½(r ∓ i r′), so ‖V⁻¹‖₁ = ‖V_r⁻¹‖₁.
     pub fn condition(&self) -> f64 {
+        let size = self.values.len();
+        let column_sum = |c: &[f64]| c.iter().map(|x| x.abs()).sum::<f64>();
+        let v = self.v.as_slice();
         let v_norm = self
             .blocks
             .iter()
             .map(|&block| {
                 let (j, width) = block.columns();
-                self.v
-                    .columns(j, width)
-                    .iter()
-                    .map(|x| x.abs())
-                    .sum::<f64>()
+                column_sum(&v[j * size..(j + width) * size])
             })
             .fold(0.0, f64::max);
         let inverse_norm = self
             .v_inverse
-            .column_iter()
-            .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+            .as_slice()
+            .chunks_exact(size)
+            .map(column_sum)
             .fold(0.0, f64::max);
         v_norm * inverse_norm
     }
@@ -208,6 +208,11 @@ impl Eigenbasis {
     /// unchanged) when it exceeds [`MAX_CORRECTION`], two diagonal entries of X are equal (a
     /// repeated eigenvalue) or V became singular.
     pub fn newton_step(&mut self) -> Option<f64> {
+        self.newton_step_within(MAX_CORRECTION)
+    }
+
+    /// [`Self::newton_step`], refused beyond max|Eₖᵢ| = `max_correction`.
+    pub(crate) fn newton_step_within(&mut self, max_correction: f64) -> Option<f64> {
         let size = self.values.len();
         let mut x = std::mem::take(&mut self.complex);
         self.to_complex(&self.x, &mut x);
@@ -230,7 +235,7 @@ impl Eigenbasis {
             }
         }
         // A NaN (a repeated eigenvalue: 0/0) fails this too.
-        let accepted = largest.is_finite() && largest <= MAX_CORRECTION;
+        let accepted = largest.is_finite() && largest <= max_correction;
         if accepted {
             // V_r + V_r·E_r into `next`, its inverse into `next_inverse`.
             let mut e = std::mem::take(&mut self.work);
@@ -257,13 +262,21 @@ impl Eigenbasis {
         Some(largest)
     }
 
-    /// Refine to full precision: Newton steps until max|Eₖᵢ| ≤ `tolerance` (at most
-    /// `steps`), then the final transform. False when a step is refused or the steps run out
-    /// (the caller solves afresh).
-    pub fn refine(&mut self, a: &DMatrix<f64>, tolerance: f64, steps: usize) -> bool {
+    /// Refine to full precision: Newton steps from a first correction of at most
+    /// `max_correction` until max|Eₖᵢ| ≤ `tolerance` (at most `steps`), then the final
+    /// transform. False when a step is refused or the steps run out (the caller solves
+    /// afresh); convergence is checked, so a first correction beyond Newton's quadratic range
+    /// costs steps, not accuracy.
+    pub fn refine(
+        &mut self,
+        a: &DMatrix<f64>,
+        max_correction: f64,
+        tolerance: f64,
+        steps: usize,
+    ) -> bool {
         for _ in 0..steps {
             self.transform(a);
-            match self.newton_step() {
+            match self.newton_step_within(max_correction) {
                 None => return false,
                 Some(correction) if correction <= tolerance => {
                     self.transform(a);
@@ -293,19 +306,22 @@ impl Eigenbasis {
 
     /// The complex eigenvectors, the columns of V = V_r T (unit 2-norm).
     pub fn vectors(&self) -> Vec<DVector<C64>> {
-        let column = |j: usize| self.v.column(j).map(|x| C64::new(x, 0.0));
-        let mut vectors = Vec::with_capacity(self.values.len());
-        for &block in &self.blocks {
-            match block {
-                Block::Real(j) => vectors.push(column(j)),
-                Block::Pair(j) => {
-                    let w = self.v.column(j).zip_map(&self.v.column(j + 1), C64::new);
-                    vectors.push(w.clone());
-                    vectors.push(w.conjugate());
-                }
+        let size = self.values.len();
+        (0..size).map(|k| self.vector_rows(k, size)).collect()
+    }
+
+    /// The first `rows` entries of eigenvector k (column k of V = V_r T): column k of V_r
+    /// for a real λ, Re w + i Im w from the pair's two columns, or its conjugate for the
+    /// pair's second member.
+    pub fn vector_rows(&self, k: usize, rows: usize) -> DVector<C64> {
+        let v = &self.v;
+        match self.partners[k] {
+            k_bar if k_bar == k => DVector::from_fn(rows, |i, _| C64::new(v[(i, k)], 0.0)),
+            k_bar if k_bar == k + 1 => {
+                DVector::from_fn(rows, |i, _| C64::new(v[(i, k)], v[(i, k + 1)]))
             }
+            _ => DVector::from_fn(rows, |i, _| C64::new(v[(i, k - 1)], -v[(i, k)])),
         }
-        vectors
     }
 
     /// The complex frame of a real-frame matrix: `out` ← T⁻¹·`m`·T (O(n²)).
@@ -451,7 +467,7 @@ mod tests {
         basis.transform(&a(1.0));
         assert!(basis.newton_step().is_none());
         assert_eq!(basis.v, before);
-        assert!(!basis.refine(&a(1.0), 1e-13, 4));
+        assert!(!basis.refine(&a(1.0), MAX_CORRECTION, 1e-13, 4));
     }
 
     /// The changes of frame are T⁻¹MT and T M T⁻¹ with the complex V = V_r T: V⁻¹MV (complex

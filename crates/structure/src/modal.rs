@@ -190,11 +190,15 @@ pub fn analyze(
 }
 
 /// The eigenbases of the last analysis along a flight, from which the next one's are refined
-/// ([`crate::eigenbasis`]) instead of solved afresh.
+/// ([`crate::eigenbasis`]) instead of solved afresh, and the buffers of the analysis.
 #[derive(Clone, Default)]
 pub struct WarmStart {
     undamped: CarriedBasis,
     state: CarriedBasis,
+    /// M⁻¹[K C] (n×2n), M⁻¹K and the state matrix A (2n×2n).
+    solved: DMatrix<f64>,
+    minv_k: DMatrix<f64>,
+    state_matrix: DMatrix<f64>,
 }
 
 /// One eigenproblem's basis, carried from analysis to analysis.
@@ -208,25 +212,54 @@ struct CarriedBasis(Option<Eigenbasis>);
 /// rounding.
 const REFINED_TO: f64 = 1e-3;
 
-/// Most Newton steps of a refinement (from a correction of 10⁻², 4 steps reach 10⁻³²).
+/// Largest first correction max|Eₖᵢ| a refinement starts from. Near a divergence the gap of
+/// the splitting real pair shrinks and the first correction at 1 kHz tracking grows past
+/// 10⁻² (the boost: 0.01–0.08 for 0.5 s); Newton's steps still converge from there, and
+/// [`REFINED_TO`] is checked, so a start outside the quadratic range only costs the fresh
+/// solve it would have had anyway.
+const REFINE_FROM: f64 = 0.1;
+
+/// Most Newton steps of a refinement (from a correction of 10⁻¹, quadratic convergence
+/// reaches 10⁻⁴ in two steps and 10⁻⁸ in three).
 const REFINE_STEPS: usize = 4;
+
+/// The eigenpairs of one eigenproblem: held by the refined basis, or a fresh solve's.
+enum Eigenpairs<'a> {
+    Refined(&'a Eigenbasis),
+    Solved(Vec<C64>, Vec<DVector<C64>>),
+}
+
+impl Eigenpairs<'_> {
+    fn values(&self) -> &[C64] {
+        match self {
+            Self::Refined(basis) => &basis.values,
+            Self::Solved(values, _) => values,
+        }
+    }
+
+    /// The first `rows` entries of eigenvector k (of unit norm over all its entries).
+    fn vector_rows(&self, k: usize, rows: usize) -> DVector<C64> {
+        match self {
+            Self::Refined(basis) => basis.vector_rows(k, rows),
+            Self::Solved(_, vectors) => vectors[k].rows(0, rows).into_owned(),
+        }
+    }
+}
 
 impl CarriedBasis {
     /// Eigenpairs of `a` (unit vectors) refined from the carried basis when it converges
     /// there, by [`eigen_general`] otherwise (and the basis then restarts from them).
-    fn eigenpairs(
-        &mut self,
-        a: &DMatrix<f64>,
-        t_s: f64,
-    ) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
-        if let Some(b) = self.0.as_mut()
-            && b.refine(a, REFINED_TO, REFINE_STEPS)
-        {
-            return Ok((b.values.clone(), b.vectors()));
+    fn eigenpairs(&mut self, a: &DMatrix<f64>, t_s: f64) -> Result<Eigenpairs<'_>, StructureError> {
+        let refined = match self.0.as_mut() {
+            Some(b) => b.refine(a, REFINE_FROM, REFINED_TO, REFINE_STEPS),
+            None => false,
+        };
+        if refined {
+            return Ok(Eigenpairs::Refined(self.0.as_ref().expect("refined")));
         }
         let (values, vectors) = eigen_general(a, t_s)?;
         self.0 = Eigenbasis::from_pairs(&values, &vectors, t_s).ok();
-        Ok((values, vectors))
+        Ok(Eigenpairs::Solved(values, vectors))
     }
 }
 
@@ -252,22 +285,24 @@ pub fn analyze_from(
             }
         })
         .collect();
-    let mut rhs = DMatrix::zeros(n, 2 * n);
-    if !m.solve_mass_into(&mut rhs) {
+    let solved = &mut warm.solved;
+    solved.resize_mut(n, 2 * n, 0.0);
+    if !m.solve_mass_into(solved) {
         return Err(StructureError::Numerical {
             t_s,
             message: "mass matrix is not positive definite".into(),
         });
     }
-    let minv_k = rhs.columns(0, n).into_owned();
-    let minv_c = rhs.columns(n, n);
+    warm.minv_k.resize_mut(n, n, 0.0);
+    warm.minv_k.copy_from(&solved.columns(0, n));
     let participation = |shape: &DVector<C64>| rigid_participation(&m.mass, shape, rigid_count);
 
-    let (mu, vectors) = warm.undamped.eigenpairs(&minv_k, t_s)?;
-    let mut undamped: Vec<UndampedMode> = mu
-        .into_iter()
-        .zip(vectors)
-        .map(|(eigenvalue, shape)| UndampedMode {
+    let pairs = warm.undamped.eigenpairs(&warm.minv_k, t_s)?;
+    let mut undamped: Vec<UndampedMode> = pairs
+        .values()
+        .iter()
+        .enumerate()
+        .map(|(k, &eigenvalue)| UndampedMode {
             eigenvalue,
             frequency_hz: eigenvalue.sqrt().re.max(0.0) / std::f64::consts::TAU
                 * if eigenvalue.re <= 0.0 && eigenvalue.im == 0.0 {
@@ -275,7 +310,7 @@ pub fn analyze_from(
                 } else {
                     1.0
                 },
-            shape,
+            shape: pairs.vector_rows(k, n),
             kind: ModeKind::Elastic,
         })
         .collect();
@@ -287,29 +322,37 @@ pub fn analyze_from(
         |u, k| u.kind = k,
     );
 
-    let mut state = DMatrix::zeros(2 * n, 2 * n);
+    // A = [[0, I], [−M⁻¹K, −M⁻¹C]].
+    let state = &mut warm.state_matrix;
+    state.resize_mut(2 * n, 2 * n, 0.0);
+    state.fill(0.0);
     state.view_mut((0, n), (n, n)).fill_with_identity();
-    state.view_mut((n, 0), (n, n)).copy_from(&(-minv_k));
-    state.view_mut((n, n), (n, n)).copy_from(&(-minv_c));
-    let (lambda, vectors) = warm.state.eigenpairs(&state, t_s)?;
+    for j in 0..2 * n {
+        for i in 0..n {
+            state[(n + i, j)] = -warm.solved[(i, j)];
+        }
+    }
+    let pairs = warm.state.eigenpairs(&warm.state_matrix, t_s)?;
+    let lambda = pairs.values();
     let scale = lambda.iter().map(|l| l.norm()).fold(1.0, f64::max);
     let real_tol = 1e-10 * scale;
-    let q_part = |v: &DVector<C64>| {
-        let q = v.rows(0, n).into_owned();
+    // The q-part of eigenvector k, of unit norm.
+    let q_part = |k: usize| {
+        let mut q = pairs.vector_rows(k, n);
         let norm = q.norm();
         if norm > 0.0 {
-            q / Complex::new(norm, 0.0)
-        } else {
-            q
+            let norm = Complex::new(norm, 0.0);
+            q.iter_mut().for_each(|z| *z /= norm);
         }
+        q
     };
     let mut full = Vec::with_capacity(n);
     let mut real_roots: Vec<(f64, DVector<C64>)> = Vec::new();
-    for (l, v) in lambda.iter().zip(&vectors) {
+    for (k, l) in lambda.iter().enumerate() {
         if l.im > real_tol {
-            full.push(state_mode(*l, None, q_part(v)));
+            full.push(state_mode(*l, None, q_part(k)));
         } else if l.im.abs() <= real_tol {
-            real_roots.push((l.re, q_part(v)));
+            real_roots.push((l.re, q_part(k)));
         }
     }
     // Pair real roots by shape similarity, most similar first.
@@ -399,5 +442,53 @@ fn mark_rigid<T>(
     order.sort_by(|a, b| b.1.total_cmp(&a.1));
     for &(index, _) in order.iter().take(rigid_count) {
         set(&mut modes[index], ModeKind::Rigid);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A(t) = A₀ + tA₁ with random A₀, A₁ (real, 10×10).
+    fn drifting(seed: u64) -> impl Fn(f64) -> DMatrix<f64> {
+        let mut uniform = crate::test_support::uniform(seed);
+        let a0 = DMatrix::from_fn(10, 10, |_, _| uniform() - 0.5);
+        let a1 = DMatrix::from_fn(10, 10, |_, _| uniform() - 0.5);
+        move |t| &a0 + &a1 * t
+    }
+
+    /// A carried basis whose first Newton correction is between 10⁻² and [`REFINE_FROM`] (as
+    /// near the boost's divergence, where the gaps close) is refined, not solved afresh, and
+    /// gives the direct solve's eigenvalues to rounding.
+    #[test]
+    fn a_first_correction_up_to_refine_from_is_refined() {
+        let a = drifting(0x51);
+        let start = Eigenbasis::solve(&a(0.0), 0.0).expect("solve");
+        let first_correction = |t: f64| {
+            let mut basis = start.clone();
+            basis.transform(&a(t));
+            basis.newton_step_within(f64::INFINITY).expect("a step")
+        };
+        let t = (1..200)
+            .map(|k| k as f64 * 1e-3)
+            .find(|&t| first_correction(t) > 2e-2)
+            .expect("a correction past 1e-2");
+        let correction = first_correction(t);
+        assert!(correction < REFINE_FROM, "{correction}");
+        let mut carried = CarriedBasis(Some(start));
+        let target = a(t);
+        let pairs = carried.eigenpairs(&target, t).expect("eigenpairs");
+        let Eigenpairs::Refined(basis) = pairs else {
+            panic!("solved afresh from a first correction of {correction}");
+        };
+        let (direct, _) = eigen_general(&target, t).expect("solve");
+        let scale = direct.iter().map(|d| d.norm()).fold(1.0, f64::max);
+        for value in &basis.values {
+            let nearest = direct
+                .iter()
+                .map(|d| (d - value).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-12 * scale, "{value}: {nearest}");
+        }
     }
 }

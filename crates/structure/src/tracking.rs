@@ -39,9 +39,15 @@ pub struct TrackedMode {
 /// Tracks the modes of one sequence of frozen-time analyses.
 #[derive(Clone, Debug, Default)]
 pub struct ModeTracker {
-    full: Option<Vec<DVector<C64>>>,
-    undamped: Option<Vec<DVector<C64>>>,
+    /// The last instant's shapes by mode number, of the full model and of M⁻¹K (empty before
+    /// the first instant).
+    full: Vec<DVector<C64>>,
+    undamped: Vec<DVector<C64>>,
     kinds: Vec<ModeKind>,
+    /// The matches of the full model and of M⁻¹K, reused from instant to instant.
+    full_match: Vec<(usize, f64)>,
+    undamped_match: Vec<(usize, f64)>,
+    assignment: Assignment,
 }
 
 /// Index order that numbers modes: elastic first (as given, already by frequency), then rigid.
@@ -53,49 +59,84 @@ fn initial_order(kinds: &[ModeKind]) -> Vec<usize> {
     order
 }
 
-/// For each previous shape (by number), the index of its new mode, and the MAC of the match.
-fn assign(previous: &[DVector<C64>], new: &[DVector<C64>]) -> Vec<(usize, f64)> {
-    let n = previous.len();
-    let score = mac_matrix(previous, new);
-    let cost: Vec<Vec<f64>> = score
-        .iter()
-        .map(|row| row.iter().map(|s| 1.0 - s).collect())
-        .collect();
-    let columns = hungarian(&cost);
-    (0..n).map(|i| (columns[i], score[i][columns[i]])).collect()
+/// The buffers of one MAC assignment, reused (the tracker runs once per tracking instant).
+#[derive(Clone, Debug, Default)]
+struct Assignment {
+    /// The previous and the new shapes as the columns of P and S (column-major).
+    previous: Vec<C64>,
+    new: Vec<C64>,
+    /// PᴴS, column-major.
+    dots: Vec<C64>,
+    previous_norms: Vec<f64>,
+    new_norms: Vec<f64>,
+    /// MAC(pᵢ, sⱼ) and 1 − MAC, row-major.
+    score: Vec<f64>,
+    cost: Vec<f64>,
+    hungarian: Hungarian,
 }
 
-/// MAC of every pair, |pᵢᴴsⱼ|²/(‖pᵢ‖²‖sⱼ‖²), the dot products as one complex product PᴴS
-/// (faer's kernel) and each shape's norm once.
-fn mac_matrix(previous: &[DVector<C64>], new: &[DVector<C64>]) -> Vec<Vec<f64>> {
-    let columns = |shapes: &[DVector<C64>]| {
-        let rows = shapes.first().map_or(0, |s| s.len());
-        faer::Mat::<C64>::from_fn(rows, shapes.len(), |i, j| shapes[j][i])
-    };
-    let (p, s) = (columns(previous), columns(new));
-    let mut dots = faer::Mat::<C64>::zeros(previous.len(), new.len());
-    faer::linalg::matmul::matmul(
-        dots.as_mut(),
-        faer::Accum::Replace,
-        p.as_ref().adjoint(),
-        s.as_ref(),
-        C64::new(1.0, 0.0),
-        faer::Par::Seq,
-    );
-    let squared = |shapes: &[DVector<C64>]| -> Vec<f64> {
-        shapes
-            .iter()
-            .map(|s| s.iter().map(|z| z.norm_sqr()).sum())
-            .collect()
-    };
-    let (previous_norms, new_norms) = (squared(previous), squared(new));
-    (0..previous.len())
-        .map(|i| {
-            (0..new.len())
-                .map(|j| mac_from(dots[(i, j)], previous_norms[i] * new_norms[j]))
-                .collect()
-        })
-        .collect()
+impl Assignment {
+    /// For each previous shape (by number), the index of its new shape and the MAC of the
+    /// match, into `matches`.
+    fn assign<'a>(
+        &mut self,
+        previous: &[DVector<C64>],
+        new: impl ExactSizeIterator<Item = &'a DVector<C64>> + Clone,
+        matches: &mut Vec<(usize, f64)>,
+    ) {
+        let n = previous.len();
+        self.mac_matrix(previous, new);
+        self.cost.clear();
+        self.cost.extend(self.score.iter().map(|s| 1.0 - s));
+        let columns = self.hungarian.solve(&self.cost, n);
+        matches.clear();
+        matches.extend((0..n).map(|i| (columns[i], self.score[i * n + columns[i]])));
+    }
+
+    /// MAC of every pair, |pᵢᴴsⱼ|²/(‖pᵢ‖²‖sⱼ‖²), into `score`: the dot products as one
+    /// complex product PᴴS (faer's kernel) and each shape's norm once.
+    fn mac_matrix<'a>(
+        &mut self,
+        previous: &[DVector<C64>],
+        new: impl ExactSizeIterator<Item = &'a DVector<C64>> + Clone,
+    ) {
+        let rows = previous.first().map_or(0, |s| s.len());
+        let (count, new_count) = (previous.len(), new.len());
+        let fill = |buffer: &mut Vec<C64>,
+                    norms: &mut Vec<f64>,
+                    shapes: &mut dyn Iterator<Item = &DVector<C64>>| {
+            buffer.clear();
+            norms.clear();
+            for s in shapes {
+                buffer.extend(s.iter().copied());
+                norms.push(s.iter().map(|z| z.norm_sqr()).sum());
+            }
+        };
+        fill(
+            &mut self.previous,
+            &mut self.previous_norms,
+            &mut previous.iter(),
+        );
+        fill(&mut self.new, &mut self.new_norms, &mut new.clone());
+        self.dots.clear();
+        self.dots.resize(count * new_count, C64::new(0.0, 0.0));
+        faer::linalg::matmul::matmul(
+            faer::MatMut::from_column_major_slice_mut(&mut self.dots, count, new_count),
+            faer::Accum::Replace,
+            faer::MatRef::from_column_major_slice(&self.previous, rows, count).adjoint(),
+            faer::MatRef::from_column_major_slice(&self.new, rows, new_count),
+            C64::new(1.0, 0.0),
+            faer::Par::Seq,
+        );
+        self.score.clear();
+        for i in 0..count {
+            for j in 0..new_count {
+                let dot = self.dots[j * count + i];
+                self.score
+                    .push(mac_from(dot, self.previous_norms[i] * self.new_norms[j]));
+            }
+        }
+    }
 }
 
 impl ModeTracker {
@@ -106,50 +147,34 @@ impl ModeTracker {
 
     /// Number, match and report the modes of `frozen`.
     pub fn track(&mut self, frozen: &FrozenModes, rigid_count: usize) -> Vec<TrackedMode> {
-        let full_shapes: Vec<DVector<C64>> = frozen.full.iter().map(|m| m.shape.clone()).collect();
-        let undamped_shapes: Vec<DVector<C64>> =
-            frozen.undamped.iter().map(|m| m.shape.clone()).collect();
-        let (full_match, undamped_match) = match (&self.full, &self.undamped) {
-            (Some(full), Some(undamped)) => (
-                assign(full, &full_shapes),
-                assign(undamped, &undamped_shapes),
-            ),
-            _ => {
-                let kinds: Vec<ModeKind> = frozen.full.iter().map(|m| m.kind).collect();
-                self.kinds = initial_order(&kinds).iter().map(|&i| kinds[i]).collect();
-                let full = initial_order(&kinds)
-                    .into_iter()
-                    .map(|i| (i, 1.0))
-                    .collect();
-                let undamped_kinds: Vec<ModeKind> =
-                    frozen.undamped.iter().map(|m| m.kind).collect();
-                let undamped = initial_order(&undamped_kinds)
-                    .into_iter()
-                    .map(|i| (i, 1.0))
-                    .collect();
-                (full, undamped)
-            }
-        };
-        self.full = Some(
-            full_match
-                .iter()
-                .map(|&(i, _)| full_shapes[i].clone())
-                .collect(),
-        );
-        self.undamped = Some(
-            undamped_match
-                .iter()
-                .map(|&(i, _)| undamped_shapes[i].clone())
-                .collect(),
-        );
+        if self.full.is_empty() {
+            self.start(frozen);
+        } else {
+            self.assignment.assign(
+                &self.full,
+                frozen.full.iter().map(|m| &m.shape),
+                &mut self.full_match,
+            );
+            self.assignment.assign(
+                &self.undamped,
+                frozen.undamped.iter().map(|m| &m.shape),
+                &mut self.undamped_match,
+            );
+        }
+        for (shape, &(i, _)) in self.full.iter_mut().zip(&self.full_match) {
+            shape.copy_from(&frozen.full[i].shape);
+        }
+        for (shape, &(i, _)) in self.undamped.iter_mut().zip(&self.undamped_match) {
+            shape.copy_from(&frozen.undamped[i].shape);
+        }
         let elastic_count = self
             .kinds
             .iter()
             .filter(|&&k| k == ModeKind::Elastic)
             .count();
-        full_match
+        self.full_match
             .iter()
-            .zip(&undamped_match)
+            .zip(&self.undamped_match)
             .enumerate()
             .map(|(number, (&(fi, quality), &(ui, _)))| {
                 let kind = self.kinds[number];
@@ -173,71 +198,119 @@ impl ModeTracker {
             })
             .collect()
     }
+
+    /// The first instant: modes numbered by [`initial_order`], each matched to itself.
+    fn start(&mut self, frozen: &FrozenModes) {
+        let kinds: Vec<ModeKind> = frozen.full.iter().map(|m| m.kind).collect();
+        let order = initial_order(&kinds);
+        self.kinds = order.iter().map(|&i| kinds[i]).collect();
+        self.full_match = order.into_iter().map(|i| (i, 1.0)).collect();
+        let undamped_kinds: Vec<ModeKind> = frozen.undamped.iter().map(|m| m.kind).collect();
+        self.undamped_match = initial_order(&undamped_kinds)
+            .into_iter()
+            .map(|i| (i, 1.0))
+            .collect();
+        self.full = self
+            .full_match
+            .iter()
+            .map(|&(i, _)| frozen.full[i].shape.clone())
+            .collect();
+        self.undamped = self
+            .undamped_match
+            .iter()
+            .map(|&(i, _)| frozen.undamped[i].shape.clone())
+            .collect();
+    }
 }
 
-/// Minimum-cost perfect assignment of a square cost matrix (Hungarian algorithm with
-/// potentials, O(n³); Kuhn 1955, Munkres 1957). Returns the column of each row.
-pub fn hungarian(cost: &[Vec<f64>]) -> Vec<usize> {
-    let n = cost.len();
-    let inf = f64::INFINITY;
-    // 1-based arrays as in the classical formulation; column 0 is a sentinel.
-    let mut u = vec![0.0; n + 1];
-    let mut v = vec![0.0; n + 1];
-    let mut row_of = vec![0usize; n + 1];
-    let mut way = vec![0usize; n + 1];
-    let (mut minv, mut used) = (vec![inf; n + 1], vec![false; n + 1]);
-    for i in 1..=n {
-        row_of[0] = i;
-        let mut j0 = 0;
-        minv.fill(inf);
-        used.fill(false);
-        loop {
-            used[j0] = true;
-            let i0 = row_of[j0];
-            let mut delta = inf;
-            let mut j1 = 0;
-            for j in 1..=n {
-                if !used[j] {
-                    let cur = cost[i0 - 1][j - 1] - u[i0] - v[j];
-                    if cur < minv[j] {
-                        minv[j] = cur;
-                        way[j] = j0;
-                    }
-                    if minv[j] < delta {
-                        delta = minv[j];
-                        j1 = j;
+/// Minimum-cost perfect assignment (Hungarian algorithm with potentials, O(n³); Kuhn 1955,
+/// Munkres 1957), with its buffers.
+#[derive(Clone, Debug, Default)]
+pub struct Hungarian {
+    u: Vec<f64>,
+    v: Vec<f64>,
+    row_of: Vec<usize>,
+    way: Vec<usize>,
+    minv: Vec<f64>,
+    used: Vec<bool>,
+    column_of: Vec<usize>,
+}
+
+impl Hungarian {
+    /// The column of each row in a minimum-cost assignment of the n×n `cost` (row-major).
+    pub fn solve(&mut self, cost: &[f64], n: usize) -> &[usize] {
+        assert_eq!(cost.len(), n * n, "hungarian: an n×n cost");
+        let inf = f64::INFINITY;
+        // 1-based arrays as in the classical formulation; column 0 is a sentinel.
+        let reset = |x: &mut Vec<f64>| {
+            x.clear();
+            x.resize(n + 1, 0.0);
+        };
+        reset(&mut self.u);
+        reset(&mut self.v);
+        reset(&mut self.minv);
+        let (u, v, minv) = (&mut self.u, &mut self.v, &mut self.minv);
+        let (row_of, way, used) = (&mut self.row_of, &mut self.way, &mut self.used);
+        row_of.clear();
+        row_of.resize(n + 1, 0);
+        way.clear();
+        way.resize(n + 1, 0);
+        used.clear();
+        used.resize(n + 1, false);
+        for i in 1..=n {
+            row_of[0] = i;
+            let mut j0 = 0;
+            minv.fill(inf);
+            used.fill(false);
+            loop {
+                used[j0] = true;
+                let i0 = row_of[j0];
+                let mut delta = inf;
+                let mut j1 = 0;
+                for j in 1..=n {
+                    if !used[j] {
+                        let cur = cost[(i0 - 1) * n + j - 1] - u[i0] - v[j];
+                        if cur < minv[j] {
+                            minv[j] = cur;
+                            way[j] = j0;
+                        }
+                        if minv[j] < delta {
+                            delta = minv[j];
+                            j1 = j;
+                        }
                     }
                 }
-            }
-            for j in 0..=n {
-                if used[j] {
-                    u[row_of[j]] += delta;
-                    v[j] -= delta;
-                } else {
-                    minv[j] -= delta;
+                for j in 0..=n {
+                    if used[j] {
+                        u[row_of[j]] += delta;
+                        v[j] -= delta;
+                    } else {
+                        minv[j] -= delta;
+                    }
+                }
+                j0 = j1;
+                if row_of[j0] == 0 {
+                    break;
                 }
             }
-            j0 = j1;
-            if row_of[j0] == 0 {
-                break;
+            loop {
+                let j1 = way[j0];
+                row_of[j0] = row_of[j1];
+                j0 = j1;
+                if j0 == 0 {
+                    break;
+                }
             }
         }
-        loop {
-            let j1 = way[j0];
-            row_of[j0] = row_of[j1];
-            j0 = j1;
-            if j0 == 0 {
-                break;
+        self.column_of.clear();
+        self.column_of.resize(n, 0);
+        for (j, &row) in row_of.iter().enumerate().skip(1) {
+            if row > 0 {
+                self.column_of[row - 1] = j - 1;
             }
         }
+        &self.column_of
     }
-    let mut column_of = vec![0; n];
-    for j in 1..=n {
-        if row_of[j] > 0 {
-            column_of[row_of[j] - 1] = j - 1;
-        }
-    }
-    column_of
 }
 
 #[cfg(test)]
@@ -247,18 +320,26 @@ mod tests {
     #[test]
     fn hungarian_finds_the_optimum() {
         // Brute force over all 4! permutations as the reference.
-        let cost = vec![
-            vec![4.0, 1.0, 3.0, 2.0],
-            vec![2.0, 0.0, 5.0, 3.0],
-            vec![3.0, 2.0, 2.0, 1.0],
-            vec![1.0, 4.0, 4.0, 0.5],
+        let cost = [
+            4.0, 1.0, 3.0, 2.0, //
+            2.0, 0.0, 5.0, 3.0, //
+            3.0, 2.0, 2.0, 1.0, //
+            1.0, 4.0, 4.0, 0.5,
         ];
-        let got = hungarian(&cost);
-        let total = |p: &[usize]| p.iter().enumerate().map(|(i, &j)| cost[i][j]).sum::<f64>();
+        let mut hungarian = Hungarian::default();
+        let got = hungarian.solve(&cost, 4).to_vec();
+        let total = |p: &[usize]| {
+            p.iter()
+                .enumerate()
+                .map(|(i, &j)| cost[4 * i + j])
+                .sum::<f64>()
+        };
         let mut best = f64::INFINITY;
         let mut perm = [0, 1, 2, 3];
         permute(&mut perm, 0, &mut |p| best = best.min(total(p)));
         assert!((total(&got) - best).abs() < 1e-12);
+        // The buffers reused for a second, smaller problem.
+        assert_eq!(hungarian.solve(&[1.0, 0.0, 0.0, 1.0], 2), &[1, 0]);
     }
 
     fn permute(p: &mut [usize; 4], k: usize, f: &mut impl FnMut(&[usize])) {

@@ -87,13 +87,23 @@ impl<'a> Dynamics<'a> {
                 ),
             });
         }
-        a.fill(0.0);
-        for j in 0..n {
-            a[(j, n + j)] = self.omega0[j];
-            let scale = -1.0 / self.omega0[j];
-            for i in 0..n {
-                a[(n + i, j)] = self.solved[(i, j)] * scale;
-                a[(n + i, n + j)] = -self.solved[(i, n + j)];
+        // Column by column of contiguous slices: column j of A_z is [0; −M⁻¹K[:, j]/Ω₀ⱼ],
+        // column n + j is [Ω₀ⱼ eⱼ; −M⁻¹C[:, j]].
+        let solved = self.solved.as_slice();
+        for (j, column) in a.as_mut_slice().chunks_exact_mut(2 * n).enumerate() {
+            let (upper, lower) = column.split_at_mut(n);
+            upper.fill(0.0);
+            let source = &solved[j * n..(j + 1) * n];
+            if j < n {
+                let scale = -1.0 / self.omega0[j];
+                for (o, &x) in lower.iter_mut().zip(source) {
+                    *o = x * scale;
+                }
+            } else {
+                upper[j - n] = self.omega0[j - n];
+                for (o, &x) in lower.iter_mut().zip(source) {
+                    *o = -x;
+                }
             }
         }
         if InjectedFault::hits(self.fault.as_ref(), FaultKind::Stiff, t) {

@@ -258,10 +258,17 @@ impl EigenFrame {
         let size = basis.values.len();
         // X̃₁ = V⁻¹D₁V, D₁ = (A(s₁) − A(s₀))/h; X̃₂ = V⁻¹D₂V, D₂ = 2(A(s₁) + A(s₀) − 2A(c))/h².
         let (a0, am, a1) = (&self.a_start, &self.a_mid, &self.a_end);
-        f.change.zip_zip_apply(a0, a1, |o, s, e| *o = (e - s) / h);
+        elementwise(&mut f.change, a0, a1, |o, s, e| *o = (e - s) / h);
         f.similar(Target::First, basis);
         let curvature = 2.0 / (h * h);
-        for ((o, (s, e)), m) in f.change.iter_mut().zip(a0.iter().zip(a1)).zip(am.iter()) {
+        let ends = a0.as_slice().iter().zip(a1.as_slice());
+        for ((o, (s, e)), m) in f
+            .change
+            .as_mut_slice()
+            .iter_mut()
+            .zip(ends)
+            .zip(am.as_slice())
+        {
             *o = (e + s - 2.0 * m) * curvature;
         }
         f.similar(Target::Second, basis);
@@ -311,9 +318,9 @@ impl EigenFrame {
         basis.to_real(&mut f.omega, &mut f.omega_real);
         taylor_exp(f, generator);
         basis.to_complex(&f.exp, &mut f.middle);
-        for j in 0..size {
-            for i in 0..size {
-                f.middle[(i, j)] *= f.half[i] * f.half[j];
+        for (column, &half_j) in f.middle.as_mut_slice().chunks_exact_mut(size).zip(&f.half) {
+            for (z, half_i) in column.iter_mut().zip(&f.half) {
+                *z *= half_i * half_j;
             }
         }
         basis.to_real(&mut f.middle, &mut f.exp);
@@ -339,7 +346,7 @@ impl EigenFrame {
                 // and the transform after the Newton step is exact.
                 Some(c_previous) if (c - c_previous).abs() <= 2.0 * h => {
                     let delta = c - c_previous;
-                    basis.x.zip_zip_apply(&f.b1, &f.b2, |x, b1, b2| {
+                    elementwise(&mut basis.x, &f.b1, &f.b2, |x, b1, b2| {
                         *x += b1 * delta + b2 * (delta * delta);
                     });
                 }
@@ -383,14 +390,17 @@ impl Frame {
         };
         let size = self.change.nrows();
         let n = size / 2;
-        let upper_zero = (0..size).all(|j| (0..n).all(|i| self.change[(i, j)] == 0.0));
+        let columns = self.change.as_slice().chunks_exact(size);
+        let upper_zero = columns.clone().all(|c| c[..n].iter().all(|&x| x == 0.0));
         if !upper_zero {
             gemm(&mut self.product, 1.0, &self.change, &basis.v, 0.0);
             gemm(out, 1.0, &basis.v_inverse, &self.product, 0.0);
             return;
         }
-        let lower = self.change.rows(n, size - n);
-        self.lower_change.copy_from(&lower);
+        let lower = self.lower_change.as_mut_slice().chunks_exact_mut(size - n);
+        for (target, column) in lower.zip(columns) {
+            target.copy_from_slice(&column[n..]);
+        }
         gemm(
             &mut self.lower_product,
             1.0,
@@ -399,7 +409,8 @@ impl Frame {
             0.0,
         );
         self.inverse_right
-            .copy_from(&basis.v_inverse.columns(n, size - n));
+            .as_mut_slice()
+            .copy_from_slice(&basis.v_inverse.as_slice()[n * size..]);
         gemm(out, 1.0, &self.inverse_right, &self.lower_product, 0.0);
     }
 }
@@ -429,16 +440,38 @@ fn taylor_exp(f: &mut Frame, norm: f64) {
             0.0
         }
     });
-    f.exp.zip_zip_apply(&f.omega_real, &f.square, |o, w, s| {
+    elementwise(&mut f.exp, &f.omega_real, &f.square, |o, w, s| {
         *o = w * weights[1] + s * weights[2];
     });
     add_identity(&mut f.exp, weights[0]);
     for j in (0..blocks).rev() {
         gemm(&mut f.work, 1.0, &f.square, &f.exp, 0.0);
         let (c0, c1) = (coefficient(2 * j), coefficient(2 * j + 1));
-        f.exp
-            .zip_zip_apply(&f.work, &f.omega_real, |o, r, w| *o = r + w * c1);
+        elementwise(&mut f.exp, &f.work, &f.omega_real, |o, r, w| {
+            *o = r + w * c1
+        });
         add_identity(&mut f.exp, c0);
+    }
+}
+
+/// `apply`(oᵢⱼ, aᵢⱼ, bᵢⱼ) for every entry, over the contiguous storage (nalgebra's matrix
+/// iterators step by strides and do not vectorise).
+fn elementwise(
+    out: &mut DMatrix<f64>,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    apply: impl Fn(&mut f64, f64, f64),
+) {
+    assert!(
+        out.shape() == a.shape() && a.shape() == b.shape(),
+        "elementwise: shapes"
+    );
+    for (o, (&x, &y)) in out
+        .as_mut_slice()
+        .iter_mut()
+        .zip(a.as_slice().iter().zip(b.as_slice()))
+    {
+        apply(o, x, y);
     }
 }
 
