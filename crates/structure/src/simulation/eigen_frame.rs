@@ -281,13 +281,10 @@ impl EigenFrame {
         // refined basis's residual coupling, enters through W₀.
         let lambda = &basis.values;
         let x = 0.5 * h;
-        f.half.clear();
-        f.half.extend(lambda.iter().map(|l| (l * x).exp()));
-        f.half_inverse.clear();
-        f.half_inverse.extend(lambda.iter().map(|l| (-l * x).exp()));
+        let partners = basis.partners();
+        half_exponentials(lambda, partners, x, &mut f.half, &mut f.half_inverse);
         // Ω̃ comes from a real generator, Ω̃ₖ̄ᵢ̄ = conj Ω̃ₖᵢ: the rows i ≤ ī are computed and
         // the partners' rows are their conjugates.
-        let partners = basis.partners();
         for (i, i_bar) in basis.leading() {
             for j in 0..size {
                 let (w0, w1, w2) = filon(
@@ -451,6 +448,40 @@ fn taylor_exp(f: &mut Frame, norm: f64) {
             *o = r + w * c1
         });
         add_identity(&mut f.exp, c0);
+    }
+}
+
+/// e^{xλₖ} into `half` and e^{−xλₖ} into `inverse`, each the polar form e^{±x Re λ}(cos, ±sin)
+/// of one sine and cosine of x Im λ (the two exponentials of `Complex::exp` share them), and a
+/// pair's second member the conjugates of its first's (λₖ̄ = conj λₖ).
+fn half_exponentials(
+    lambda: &[C64],
+    partners: &[usize],
+    x: f64,
+    half: &mut Vec<C64>,
+    inverse: &mut Vec<C64>,
+) {
+    half.clear();
+    inverse.clear();
+    for (k, l) in lambda.iter().enumerate() {
+        let k_bar = partners[k];
+        if k_bar < k {
+            let (h, i) = (half[k_bar].conj(), inverse[k_bar].conj());
+            half.push(h);
+            inverse.push(i);
+            continue;
+        }
+        let z = l * x;
+        if !z.re.is_finite() {
+            // Complex::exp's own corner cases.
+            half.push(z.exp());
+            inverse.push((-z).exp());
+            continue;
+        }
+        let (sin, cos) = z.im.sin_cos();
+        let (grow, decay) = (z.re.exp(), (-z.re).exp());
+        half.push(C64::new(grow * cos, grow * sin));
+        inverse.push(C64::new(decay * cos, decay * -sin));
     }
 }
 
