@@ -403,14 +403,7 @@ pub fn one_norm(a: &DMatrix<C64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A(t) = A₀ + tA₁ with random A₀, A₁ (real, 16×16).
-    fn drifting(seed: u64) -> impl Fn(f64) -> DMatrix<f64> {
-        let mut uniform = crate::test_support::uniform(seed);
-        let a0 = DMatrix::from_fn(16, 16, |_, _| uniform() - 0.5);
-        let a1 = DMatrix::from_fn(16, 16, |_, _| uniform() - 0.5);
-        move |t| &a0 + &a1 * t
-    }
+    use crate::test_support::drifting;
 
     /// The complex V of the basis, its columns from [`Eigenbasis::vectors`].
     fn complex_v(basis: &Eigenbasis) -> DMatrix<C64> {
@@ -423,7 +416,7 @@ mod tests {
     /// the square of the one before.
     #[test]
     fn refinement_converges_quadratically_to_the_direct_solve() {
-        let a = drifting(0x3e);
+        let a = drifting(0x3e, 16);
         let mut basis = Eigenbasis::solve(&a(0.0), 0.0).expect("solve");
         assert!(basis.blocks.iter().any(|b| matches!(b, Block::Pair(_))));
         assert!(basis.blocks.iter().any(|b| matches!(b, Block::Real(_))));
@@ -461,7 +454,7 @@ mod tests {
     /// basis as it was.
     #[test]
     fn a_far_basis_is_refused() {
-        let a = drifting(0x3f);
+        let a = drifting(0x3f, 16);
         let mut basis = Eigenbasis::solve(&a(0.0), 0.0).expect("solve");
         let before = basis.v.clone();
         basis.transform(&a(1.0));
@@ -474,7 +467,7 @@ mod tests {
     /// products) equals `to_complex` of V_r⁻¹MV_r (real products), and `to_real` takes it back.
     #[test]
     fn the_real_and_complex_frames_agree() {
-        let a = drifting(0x40);
+        let a = drifting(0x40, 16);
         let basis = Eigenbasis::solve(&a(0.0), 0.0).expect("solve");
         let m = a(0.7);
         let real = &basis.v_inverse * &m * &basis.v;

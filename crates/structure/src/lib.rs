@@ -59,4 +59,13 @@ mod test_support {
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         }
     }
+
+    /// A(t) = A₀ + tA₁ with random real `size`×`size` A₀, A₁ (entries in [−1.5, 0.5)): a
+    /// slowly changing matrix for the eigenbasis refinement's tests.
+    pub fn drifting(seed: u64, size: usize) -> impl Fn(f64) -> nalgebra::DMatrix<f64> {
+        let mut uniform = uniform(seed);
+        let a0 = nalgebra::DMatrix::from_fn(size, size, |_, _| uniform() - 0.5);
+        let a1 = nalgebra::DMatrix::from_fn(size, size, |_, _| uniform() - 0.5);
+        move |t| &a0 + &a1 * t
+    }
 }

@@ -448,21 +448,14 @@ fn mark_rigid<T>(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A(t) = A₀ + tA₁ with random A₀, A₁ (real, 10×10).
-    fn drifting(seed: u64) -> impl Fn(f64) -> DMatrix<f64> {
-        let mut uniform = crate::test_support::uniform(seed);
-        let a0 = DMatrix::from_fn(10, 10, |_, _| uniform() - 0.5);
-        let a1 = DMatrix::from_fn(10, 10, |_, _| uniform() - 0.5);
-        move |t| &a0 + &a1 * t
-    }
+    use crate::test_support::drifting;
 
     /// A carried basis whose first Newton correction is between 10⁻² and [`REFINE_FROM`] (as
     /// near the boost's divergence, where the gaps close) is refined, not solved afresh, and
     /// gives the direct solve's eigenvalues to rounding.
     #[test]
     fn a_first_correction_up_to_refine_from_is_refined() {
-        let a = drifting(0x51);
+        let a = drifting(0x51, 10);
         let start = Eigenbasis::solve(&a(0.0), 0.0).expect("solve");
         let first_correction = |t: f64| {
             let mut basis = start.clone();
