@@ -143,6 +143,35 @@ impl SystemMatrices {
     }
 }
 
+/// The state matrix [[0, diag Ω₀], [−M⁻¹K·diag(1/Ω₀), −M⁻¹C]] (2n×2n) into `a` from
+/// `solved` = M⁻¹[K C] ([`SystemMatrices::solve_mass_into`]), column by column of contiguous
+/// slices; `omega0` None for Ω₀ = 1, the plain A = [[0, I], [−M⁻¹K, −M⁻¹C]].
+pub fn state_matrix_into(solved: &DMatrix<f64>, omega0: Option<&[f64]>, a: &mut DMatrix<f64>) {
+    let n = solved.nrows();
+    let solved = solved.as_slice();
+    for (j, column) in a.as_mut_slice().chunks_exact_mut(2 * n).enumerate() {
+        let (upper, lower) = column.split_at_mut(n);
+        upper.fill(0.0);
+        let source = &solved[j * n..(j + 1) * n];
+        match omega0 {
+            Some(omega0) if j < n => {
+                let scale = -1.0 / omega0[j];
+                for (o, &x) in lower.iter_mut().zip(source) {
+                    *o = x * scale;
+                }
+            }
+            _ => {
+                if j >= n {
+                    upper[j - n] = omega0.map_or(1.0, |omega0| omega0[j - n]);
+                }
+                for (o, &x) in lower.iter_mut().zip(source) {
+                    *o = -x;
+                }
+            }
+        }
+    }
+}
+
 /// The four matrices one density component contributes, per unit of its amount.
 #[derive(Clone, Debug)]
 struct DensityTerms {

@@ -86,9 +86,7 @@ fn small_spd_solve(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> Option<bool> {
         for k in j + 1..n {
             let factor = column_j[k];
             let target = &mut rest[(k - j - 1) * n..(k - j) * n];
-            for (x, y) in target[k..].iter_mut().zip(&column_j[k..]) {
-                *x -= factor * y;
-            }
+            subtract_scaled(&mut target[k..], factor, &column_j[k..]);
         }
     }
     // B by rows: rows[i·columns + c] = B(i, c).
@@ -109,9 +107,7 @@ fn small_spd_solve(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> Option<bool> {
         for k in i + 1..n {
             let factor = l[i * n + k];
             let target = &mut rest[(k - i - 1) * columns..(k - i) * columns];
-            for (x, y) in target.iter_mut().zip(row_i.iter()) {
-                *x -= factor * y;
-            }
+            subtract_scaled(target, factor, row_i);
         }
     }
     // Backward with Lᵀ: row i ← row i / Lᵢᵢ, then row k ← row k − Lᵢₖ row i for k < i.
@@ -123,9 +119,7 @@ fn small_spd_solve(m: &DMatrix<f64>, rhs: &mut DMatrix<f64>) -> Option<bool> {
         for k in 0..i {
             let factor = l[k * n + i];
             let target = &mut before[k * columns..(k + 1) * columns];
-            for (x, y) in target.iter_mut().zip(row_i.iter()) {
-                *x -= factor * y;
-            }
+            subtract_scaled(target, factor, row_i);
         }
     }
     for c in 0..columns {
@@ -244,9 +238,7 @@ fn gauss_jordan_inverse(a: &DMatrix<f64>, pivots: &mut [usize], out: &mut DMatri
             let factor = row[k];
             if r != k && factor != 0.0 {
                 row[k] = 0.0;
-                for (x, y) in row.iter_mut().zip(pivot_row.iter()) {
-                    *x -= factor * y;
-                }
+                subtract_scaled(row, factor, pivot_row);
             }
         }
     }
@@ -259,6 +251,13 @@ fn gauss_jordan_inverse(a: &DMatrix<f64>, pivots: &mut [usize], out: &mut DMatri
         }
     }
     out.iter().all(|x| x.is_finite())
+}
+
+/// `target` ← `target` − `factor`·`source` (the row and column operations of the eliminations).
+fn subtract_scaled(target: &mut [f64], factor: f64, source: &[f64]) {
+    for (x, y) in target.iter_mut().zip(source) {
+        *x -= factor * y;
+    }
 }
 
 /// LU factorisation with partial pivoting in place (L unit lower, U upper); false if singular.
@@ -284,9 +283,7 @@ fn lu_in_place(a: &mut DMatrix<f64>, pivots: &mut [usize]) -> bool {
         for column in right.chunks_exact_mut(n) {
             let factor = column[k];
             if factor != 0.0 {
-                for (x, l) in column[k + 1..].iter_mut().zip(multipliers.iter()) {
-                    *x -= l * factor;
-                }
+                subtract_scaled(&mut column[k + 1..], factor, multipliers);
             }
         }
     }
@@ -302,16 +299,12 @@ fn lu_solve(lu: &DMatrix<f64>, pivots: &[usize], x: &mut [f64]) {
     }
     for j in 0..n {
         let xj = x[j];
-        for (xi, l) in x[j + 1..].iter_mut().zip(&a[j * n + j + 1..(j + 1) * n]) {
-            *xi -= l * xj;
-        }
+        subtract_scaled(&mut x[j + 1..], xj, &a[j * n + j + 1..(j + 1) * n]);
     }
     for j in (0..n).rev() {
         x[j] /= a[j * n + j];
         let xj = x[j];
-        for (xi, u) in x[..j].iter_mut().zip(&a[j * n..j * n + j]) {
-            *xi -= u * xj;
-        }
+        subtract_scaled(&mut x[..j], xj, &a[j * n..j * n + j]);
     }
 }
 

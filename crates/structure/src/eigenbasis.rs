@@ -70,6 +70,8 @@ pub struct Eigenbasis {
     next: DMatrix<f64>,
     next_inverse: DMatrix<f64>,
     complex: DMatrix<C64>,
+    /// The diagonal of X in the complex frame (the Newton step's gaps).
+    diagonal: Vec<C64>,
     lu: Lu,
 }
 
@@ -151,6 +153,7 @@ impl Eigenbasis {
             next: DMatrix::zeros(size, size),
             next_inverse: DMatrix::zeros(size, size),
             complex: DMatrix::from_element(size, size, C64::new(0.0, 0.0)),
+            diagonal: Vec::with_capacity(size),
             lu: Lu::new(size),
             v,
         };
@@ -219,7 +222,9 @@ impl Eigenbasis {
         let mut largest: f64 = 0.0;
         // E in place of X (the gaps from the diagonal of X, taken first), the columns i ≤ ī
         // computed and their partners' as conjugates (Eₖ̄ᵢ̄ = conj Eₖᵢ).
-        let diagonal: Vec<C64> = (0..size).map(|i| x[(i, i)]).collect();
+        let mut diagonal = std::mem::take(&mut self.diagonal);
+        diagonal.clear();
+        diagonal.extend((0..size).map(|i| x[(i, i)]));
         for (i, i_bar) in self.leading() {
             for k in 0..size {
                 let e = if k == i {
@@ -234,6 +239,7 @@ impl Eigenbasis {
                 }
             }
         }
+        self.diagonal = diagonal;
         // A NaN (a repeated eigenvalue: 0/0) fails this too.
         let accepted = largest.is_finite() && largest <= max_correction;
         if accepted {
@@ -302,12 +308,6 @@ impl Eigenbasis {
             .copied()
             .enumerate()
             .filter(|&(k, k_bar)| k <= k_bar)
-    }
-
-    /// The complex eigenvectors, the columns of V = V_r T (unit 2-norm).
-    pub fn vectors(&self) -> Vec<DVector<C64>> {
-        let size = self.values.len();
-        (0..size).map(|k| self.vector_rows(k, size)).collect()
     }
 
     /// The first `rows` entries of eigenvector k (column k of V = V_r T): column k of V_r
@@ -405,9 +405,11 @@ mod tests {
     use super::*;
     use crate::test_support::drifting;
 
-    /// The complex V of the basis, its columns from [`Eigenbasis::vectors`].
+    /// The complex V of the basis, its columns from [`Eigenbasis::vector_rows`].
     fn complex_v(basis: &Eigenbasis) -> DMatrix<C64> {
-        DMatrix::from_columns(&basis.vectors())
+        let size = basis.values.len();
+        let columns: Vec<DVector<C64>> = (0..size).map(|k| basis.vector_rows(k, size)).collect();
+        DMatrix::from_columns(&columns)
     }
 
     /// The refined basis of A(t + δ) from that of A(t) (δ = 1e-4: a first correction of about

@@ -10,7 +10,7 @@
 //! Rigid-body modes (basis `with_rigid_modes`) are the `rigid_count` modes with the largest
 //! kinetic-energy share in the rigid coordinates; they never count as growth or divergence.
 
-use crate::assembly::SystemMatrices;
+use crate::assembly::{SystemMatrices, state_matrix_into};
 use crate::eigenbasis::Eigenbasis;
 use crate::error::StructureError;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -322,16 +322,8 @@ pub fn analyze_from(
         |u, k| u.kind = k,
     );
 
-    // A = [[0, I], [−M⁻¹K, −M⁻¹C]].
-    let state = &mut warm.state_matrix;
-    state.resize_mut(2 * n, 2 * n, 0.0);
-    state.fill(0.0);
-    state.view_mut((0, n), (n, n)).fill_with_identity();
-    for j in 0..2 * n {
-        for i in 0..n {
-            state[(n + i, j)] = -warm.solved[(i, j)];
-        }
-    }
+    warm.state_matrix.resize_mut(2 * n, 2 * n, 0.0);
+    state_matrix_into(&warm.solved, None, &mut warm.state_matrix);
     let pairs = warm.state.eigenpairs(&warm.state_matrix, t_s)?;
     let lambda = pairs.values();
     let scale = lambda.iter().map(|l| l.norm()).fold(1.0, f64::max);

@@ -39,15 +39,45 @@ pub struct TrackedMode {
 /// Tracks the modes of one sequence of frozen-time analyses.
 #[derive(Clone, Debug, Default)]
 pub struct ModeTracker {
-    /// The last instant's shapes by mode number, of the full model and of M⁻¹K (empty before
-    /// the first instant).
-    full: Vec<DVector<C64>>,
-    undamped: Vec<DVector<C64>>,
+    /// The full model's modes and M⁻¹K's, tracked separately.
+    full: ShapeTrack,
+    undamped: ShapeTrack,
     kinds: Vec<ModeKind>,
-    /// The matches of the full model and of M⁻¹K, reused from instant to instant.
-    full_match: Vec<(usize, f64)>,
-    undamped_match: Vec<(usize, f64)>,
     assignment: Assignment,
+}
+
+/// One eigenproblem's modes by number: the last instant's shapes (empty before the first
+/// instant) and the matches that led to them, the buffers reused from instant to instant.
+#[derive(Clone, Debug, Default)]
+struct ShapeTrack {
+    shapes: Vec<DVector<C64>>,
+    /// For each mode number, the index of its new mode and the MAC of the match.
+    matches: Vec<(usize, f64)>,
+}
+
+impl ShapeTrack {
+    /// The first instant: mode numbers in `order`, each matched to itself.
+    fn start<'a>(&mut self, order: Vec<usize>, shape: impl Fn(usize) -> &'a DVector<C64>) {
+        self.matches = order.into_iter().map(|i| (i, 1.0)).collect();
+        self.shapes = self
+            .matches
+            .iter()
+            .map(|&(i, _)| shape(i).clone())
+            .collect();
+    }
+
+    /// The next instant's `count` shapes matched to the numbered ones, which they replace.
+    fn follow<'a>(
+        &mut self,
+        assignment: &mut Assignment,
+        count: usize,
+        shape: impl Fn(usize) -> &'a DVector<C64>,
+    ) {
+        assignment.assign(&self.shapes, (0..count).map(&shape), &mut self.matches);
+        for (numbered, &(i, _)) in self.shapes.iter_mut().zip(&self.matches) {
+            numbered.copy_from(shape(i));
+        }
+    }
 }
 
 /// Index order that numbers modes: elastic first (as given, already by frequency), then rigid.
@@ -147,34 +177,31 @@ impl ModeTracker {
 
     /// Number, match and report the modes of `frozen`.
     pub fn track(&mut self, frozen: &FrozenModes, rigid_count: usize) -> Vec<TrackedMode> {
-        if self.full.is_empty() {
-            self.start(frozen);
+        let full_shape = |i: usize| &frozen.full[i].shape;
+        let undamped_shape = |i: usize| &frozen.undamped[i].shape;
+        if self.full.shapes.is_empty() {
+            let kinds: Vec<ModeKind> = frozen.full.iter().map(|m| m.kind).collect();
+            let order = initial_order(&kinds);
+            self.kinds = order.iter().map(|&i| kinds[i]).collect();
+            self.full.start(order, full_shape);
+            let undamped_kinds: Vec<ModeKind> = frozen.undamped.iter().map(|m| m.kind).collect();
+            self.undamped
+                .start(initial_order(&undamped_kinds), undamped_shape);
         } else {
-            self.assignment.assign(
-                &self.full,
-                frozen.full.iter().map(|m| &m.shape),
-                &mut self.full_match,
-            );
-            self.assignment.assign(
-                &self.undamped,
-                frozen.undamped.iter().map(|m| &m.shape),
-                &mut self.undamped_match,
-            );
-        }
-        for (shape, &(i, _)) in self.full.iter_mut().zip(&self.full_match) {
-            shape.copy_from(&frozen.full[i].shape);
-        }
-        for (shape, &(i, _)) in self.undamped.iter_mut().zip(&self.undamped_match) {
-            shape.copy_from(&frozen.undamped[i].shape);
+            let assignment = &mut self.assignment;
+            self.full.follow(assignment, frozen.full.len(), full_shape);
+            self.undamped
+                .follow(assignment, frozen.undamped.len(), undamped_shape);
         }
         let elastic_count = self
             .kinds
             .iter()
             .filter(|&&k| k == ModeKind::Elastic)
             .count();
-        self.full_match
+        self.full
+            .matches
             .iter()
-            .zip(&self.undamped_match)
+            .zip(&self.undamped.matches)
             .enumerate()
             .map(|(number, (&(fi, quality), &(ui, _)))| {
                 let kind = self.kinds[number];
@@ -197,29 +224,6 @@ impl ModeTracker {
                 }
             })
             .collect()
-    }
-
-    /// The first instant: modes numbered by [`initial_order`], each matched to itself.
-    fn start(&mut self, frozen: &FrozenModes) {
-        let kinds: Vec<ModeKind> = frozen.full.iter().map(|m| m.kind).collect();
-        let order = initial_order(&kinds);
-        self.kinds = order.iter().map(|&i| kinds[i]).collect();
-        self.full_match = order.into_iter().map(|i| (i, 1.0)).collect();
-        let undamped_kinds: Vec<ModeKind> = frozen.undamped.iter().map(|m| m.kind).collect();
-        self.undamped_match = initial_order(&undamped_kinds)
-            .into_iter()
-            .map(|i| (i, 1.0))
-            .collect();
-        self.full = self
-            .full_match
-            .iter()
-            .map(|&(i, _)| frozen.full[i].shape.clone())
-            .collect();
-        self.undamped = self
-            .undamped_match
-            .iter()
-            .map(|&(i, _)| frozen.undamped[i].shape.clone())
-            .collect();
     }
 }
 

@@ -1,7 +1,7 @@
 //! The dynamics of the normalised state: from a time to the state matrix A_z(t)
 //! (docs/model.md §5), through the flight state, the load and the assembly of M, C, K.
 
-use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
+use crate::assembly::{LoadState, StructuralModel, SystemMatrices, state_matrix_into};
 use crate::error::StructureError;
 use crate::fault::{FaultKind, InjectedFault};
 use nalgebra::{DMatrix, DVector};
@@ -87,25 +87,7 @@ impl<'a> Dynamics<'a> {
                 ),
             });
         }
-        // Column by column of contiguous slices: column j of A_z is [0; −M⁻¹K[:, j]/Ω₀ⱼ],
-        // column n + j is [Ω₀ⱼ eⱼ; −M⁻¹C[:, j]].
-        let solved = self.solved.as_slice();
-        for (j, column) in a.as_mut_slice().chunks_exact_mut(2 * n).enumerate() {
-            let (upper, lower) = column.split_at_mut(n);
-            upper.fill(0.0);
-            let source = &solved[j * n..(j + 1) * n];
-            if j < n {
-                let scale = -1.0 / self.omega0[j];
-                for (o, &x) in lower.iter_mut().zip(source) {
-                    *o = x * scale;
-                }
-            } else {
-                upper[j - n] = self.omega0[j - n];
-                for (o, &x) in lower.iter_mut().zip(source) {
-                    *o = -x;
-                }
-            }
-        }
+        state_matrix_into(&self.solved, Some(self.omega0.as_slice()), a);
         if InjectedFault::hits(self.fault.as_ref(), FaultKind::Stiff, t) {
             *a *= 1e15;
         }
