@@ -31,7 +31,13 @@ impl ModesArgs {
     /// Analyse and print (text table or JSON).
     pub fn run(&self) -> Result<ExitCode> {
         let case = self.state.case()?;
-        let sound = self.state.speed_of_sound_m_s;
+        if let Some((key, _)) = case.ranges.first() {
+            anyhow::bail!(
+                "--{}: `modes` analyses one state; give one value (ranges are for `hyperbeam sweep`)",
+                key.option()
+            );
+        }
+        let sound = case.sound_m_s;
         let speed = match (self.mach, self.speed_m_s) {
             (Some(m), _) => {
                 check_finite("mach", m, 0.0, 100.0)?;
@@ -52,7 +58,7 @@ impl ModesArgs {
                 "vehicle": case.model.vehicle().name,
                 "speed_m_s": speed,
                 "mach": speed / sound,
-                "accel_m_s2": self.state.accel_m_s2,
+                "accel_m_s2": case.base.accel_m_s2,
                 "fuel_kg_m": case.base.fuel_kg_m,
                 "thermal_weights": case.base.thermal_weights,
                 "basis": case.model.basis().kind(),

@@ -1,5 +1,7 @@
 //! The flight state of the frozen-time commands (`modes`, `sweep`): vehicle or scenario,
-//! acceleration, fuel, heating, basis — checked, and turned into a model and a load.
+//! acceleration, fuel, heating, altitude, basis, thrust operator, aerodynamics — checked, and
+//! turned into a model and a load. `--accel-m-s2` and `--fuel-kg-m` take one value, or (in
+//! `sweep`) a range START:STOP:STEP.
 
 use anyhow::{Result, bail};
 use clap::Args;
@@ -7,7 +9,10 @@ use scenario::Scenario;
 use std::path::PathBuf;
 use structure::reference::PAPER_SPEED_OF_SOUND_M_S;
 use structure::simulation::MAX_MODES;
-use structure::{BasisKind, LoadState, ModelConfig, StructuralModel, Vehicle};
+use structure::{
+    Aerodynamics, BasisKind, LoadState, ModelConfig, StructuralModel, ThrustModel, Vehicle,
+};
+use trajectory::us76::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
 
 /// The flight state and model of a frozen-time analysis.
 #[derive(Args, Clone, Debug)]
@@ -18,12 +23,21 @@ pub struct StateArgs {
     /// Take vehicle, model switches and thermal tables from a scenario file.
     #[arg(long)]
     scenario: Option<PathBuf>,
-    /// Acceleration v̇ (m/s²).
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub accel_m_s2: f64,
-    /// Fuel per length in every fuel region (kg/m); default: full.
+    /// Acceleration v̇ (m/s²); in `sweep` also a range START:STOP:STEP.
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
+    accel_m_s2: String,
+    /// Fuel per length in every fuel region (kg/m), default full; in `sweep` also a range.
     #[arg(long, allow_hyphen_values = true)]
-    fuel_kg_m: Option<f64>,
+    fuel_kg_m: Option<String>,
+    /// Geometric altitude (m): the free stream's density (US76) for `--aerodynamics`.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    altitude_m: f64,
+    /// The thrust's operator (overrides the scenario's).
+    #[arg(long, value_enum)]
+    thrust: Option<ThrustArg>,
+    /// The aerodynamic load (overrides the scenario's).
+    #[arg(long, value_enum)]
+    aerodynamics: Option<AerodynamicsArg>,
     /// Elastic modes (1..=60).
     #[arg(long)]
     modes: Option<usize>,
@@ -45,12 +59,133 @@ enum BasisArg {
     WithRigidModes,
 }
 
+/// CLI names of the thrust operators.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum ThrustArg {
+    Paper,
+    Follower,
+    Dead,
+}
+
+/// CLI names of the aerodynamic loads.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum AerodynamicsArg {
+    None,
+    PistonTheory,
+}
+
+/// A load a frozen-time sweep can run over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LoadKey {
+    /// Mach (the speed at the speed of sound).
+    Mach,
+    /// v̇ (m/s²).
+    AccelMS2,
+    /// Fuel per length in every region (kg/m).
+    FuelKgM,
+}
+
+impl LoadKey {
+    /// The name in options, JSON keys and CSV headers: `mach`, `accel_m_s2`, `fuel_kg_m`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LoadKey::Mach => "mach",
+            LoadKey::AccelMS2 => "accel_m_s2",
+            LoadKey::FuelKgM => "fuel_kg_m",
+        }
+    }
+
+    /// The option that sets it.
+    pub fn option(self) -> &'static str {
+        match self {
+            LoadKey::Mach => "mach",
+            LoadKey::AccelMS2 => "accel-m-s2",
+            LoadKey::FuelKgM => "fuel-kg-m",
+        }
+    }
+
+    /// The values the option may take.
+    pub fn range(self) -> (f64, f64) {
+        match self {
+            LoadKey::Mach => (0.0, 100.0),
+            LoadKey::AccelMS2 => (-1e5, 1e5),
+            LoadKey::FuelKgM => (0.0, 1e6),
+        }
+    }
+}
+
+/// An option's text: one value, or a range START:STOP:STEP.
+pub enum Setting {
+    /// One value.
+    Value(f64),
+    /// start + k·step up to stop (an integer clock).
+    Range(Vec<f64>),
+}
+
+impl Setting {
+    /// `text` for option `key`, every value in the key's range.
+    pub fn parse(key: LoadKey, text: &str) -> Result<Setting> {
+        let (lo, hi) = key.range();
+        let name = key.option();
+        if !text.contains(':') {
+            let value = text.trim().parse::<f64>().map_err(|_| {
+                anyhow::anyhow!("--{name} {text}: not a number (nor a range START:STOP:STEP)")
+            })?;
+            check_finite(name, value, lo, hi)?;
+            return Ok(Setting::Value(value));
+        }
+        let parts: Vec<&str> = text.split(':').collect();
+        let [start, stop, step] = parts.as_slice() else {
+            bail!("--{name} {text}: expected START:STOP:STEP, e.g. 0:7:0.01");
+        };
+        let number = |s: &str, what: &str| -> Result<f64> {
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| anyhow::anyhow!("--{name} {text}: {what} `{s}` is not a number"))
+        };
+        let (start, stop, step) = (
+            number(start, "START")?,
+            number(stop, "STOP")?,
+            number(step, "STEP")?,
+        );
+        if !(start.is_finite() && stop.is_finite() && start >= lo && stop >= start && stop <= hi) {
+            bail!(
+                "--{name} {text}: need {} <= START <= STOP <= {}",
+                compact(lo),
+                compact(hi)
+            );
+        }
+        if !(step.is_finite() && step > 0.0) {
+            bail!("--{name} {text}: STEP must be > 0");
+        }
+        let count = ((stop - start) / step + 1e-9).floor() as u64 + 1;
+        if count > 10_000_000 {
+            bail!("--{name} {text}: {count} points; at most 10^7");
+        }
+        Ok(Setting::Range(
+            (0..count).map(|k| start + k as f64 * step).collect(),
+        ))
+    }
+
+    /// The one value, or the range's first.
+    pub fn first(&self) -> f64 {
+        match self {
+            Setting::Value(v) => *v,
+            Setting::Range(values) => values[0],
+        }
+    }
+}
+
 /// What a frozen-time command analyses: a model and a load without its speed.
 pub struct FrozenCase {
     /// The structural model.
     pub model: StructuralModel,
-    /// The load at v = 0 (acceleration, fuel, thermal weights of the arguments).
+    /// The load at v = 0 (acceleration, fuel, thermal weights, altitude of the arguments).
     pub base: LoadState,
+    /// The speed of sound that defines Mach (m/s).
+    pub sound_m_s: f64,
+    /// The options given as a range (`sweep` takes exactly one).
+    pub ranges: Vec<(LoadKey, Vec<f64>)>,
     /// One line saying what the case is, for text output.
     pub label: String,
 }
@@ -73,8 +208,26 @@ pub use trajectory::compact;
 impl StateArgs {
     /// The case the arguments describe, every value checked.
     pub fn case(&self) -> Result<FrozenCase> {
-        check_finite("accel-m-s2", self.accel_m_s2, -1e5, 1e5)?;
+        let accel = Setting::parse(LoadKey::AccelMS2, &self.accel_m_s2)?;
+        let fuel = self
+            .fuel_kg_m
+            .as_deref()
+            .map(|text| Setting::parse(LoadKey::FuelKgM, text))
+            .transpose()?;
         check_finite("speed-of-sound-m-s", self.speed_of_sound_m_s, 1.0, 1e4)?;
+        check_finite(
+            "altitude-m",
+            self.altitude_m,
+            MIN_ALTITUDE_M,
+            MAX_ALTITUDE_M,
+        )?;
+        let mut ranges = Vec::new();
+        if let Setting::Range(values) = &accel {
+            ranges.push((LoadKey::AccelMS2, values.clone()));
+        }
+        if let Some(Setting::Range(values)) = &fuel {
+            ranges.push((LoadKey::FuelKgM, values.clone()));
+        }
         let scenario = self.scenario.as_deref().map(Scenario::load).transpose()?;
         let (vehicle, mut config) = match (&scenario, &self.vehicle) {
             (Some(s), _) => (s.vehicle.clone(), s.file.model.clone()),
@@ -85,6 +238,19 @@ impl StateArgs {
             config.basis = match basis {
                 BasisArg::Paper => BasisKind::Paper,
                 BasisArg::WithRigidModes => BasisKind::WithRigidModes,
+            };
+        }
+        if let Some(thrust) = self.thrust {
+            config.thrust = match thrust {
+                ThrustArg::Paper => ThrustModel::Paper,
+                ThrustArg::Follower => ThrustModel::Follower,
+                ThrustArg::Dead => ThrustModel::Dead,
+            };
+        }
+        if let Some(aerodynamics) = self.aerodynamics {
+            config.aerodynamics = match aerodynamics {
+                AerodynamicsArg::None => Aerodynamics::None,
+                AerodynamicsArg::PistonTheory => Aerodynamics::PistonTheory,
             };
         }
         let modes = self
@@ -122,11 +288,8 @@ impl StateArgs {
             (None, Some(_)) => bail!("--thermal-mach needs --scenario FILE with thermal tables"),
             (None, None) => (Vec::new(), Vec::new()),
         };
-        let fuel_kg_m = match self.fuel_kg_m {
-            Some(f) => {
-                check_finite("fuel-kg-m", f, 0.0, 1e6)?;
-                vec![f; vehicle.fuel_regions.len()]
-            }
+        let fuel_kg_m = match &fuel {
+            Some(f) => vec![f.first(); vehicle.fuel_regions.len()],
             None => vehicle.initial_fuel_kg_m(),
         };
         let heating = match self.thermal_mach {
@@ -134,29 +297,63 @@ impl StateArgs {
             None => "no heating".into(),
         };
         let label = format!(
-            "{} | fuel {:?} kg/m | accel {} m/s2 | {heating}",
-            vehicle.name, fuel_kg_m, self.accel_m_s2
+            "{} | fuel {} kg/m | accel {} m/s2 | {heating}{}{}",
+            vehicle.name,
+            self.fuel_kg_m
+                .clone()
+                .unwrap_or_else(|| format!("{fuel_kg_m:?}")),
+            self.accel_m_s2,
+            match config.thrust {
+                ThrustModel::Paper => String::new(),
+                other => format!(" | {other:?} thrust").to_lowercase(),
+            },
+            match config.aerodynamics {
+                Aerodynamics::None => String::new(),
+                Aerodynamics::PistonTheory => {
+                    format!(" | piston theory at {} m", compact(self.altitude_m))
+                }
+            },
         );
         let model = StructuralModel::new(&vehicle, config.switches(), modes, profiles);
         Ok(FrozenCase {
             model,
             base: LoadState {
                 speed_m_s: 0.0,
-                accel_m_s2: self.accel_m_s2,
+                accel_m_s2: accel.first(),
                 fuel_kg_m,
                 thermal_weights,
+                mach: 0.0,
+                altitude_m: self.altitude_m,
             },
+            sound_m_s: self.speed_of_sound_m_s,
+            ranges,
             label,
         })
     }
 }
 
 impl FrozenCase {
-    /// The load at speed `speed_m_s`.
+    /// The load at speed `speed_m_s` (Mach at the case's speed of sound).
     pub fn at_speed(&self, speed_m_s: f64) -> LoadState {
         LoadState {
             speed_m_s,
+            mach: speed_m_s / self.sound_m_s,
             ..self.base.clone()
         }
+    }
+
+    /// The load at `mach` with `key` set to `value` (`key` Mach: the Mach itself).
+    pub fn at(&self, mach: f64, key: LoadKey, value: f64) -> LoadState {
+        let mut load = self.at_speed(mach * self.sound_m_s);
+        load.mach = mach;
+        match key {
+            LoadKey::Mach => {
+                load.speed_m_s = value * self.sound_m_s;
+                load.mach = value;
+            }
+            LoadKey::AccelMS2 => load.accel_m_s2 = value,
+            LoadKey::FuelKgM => load.fuel_kg_m.fill(value),
+        }
+        load
     }
 }

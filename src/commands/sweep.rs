@@ -1,25 +1,27 @@
-//! `hyperbeam sweep`: the frozen-time modes over a Mach range, tracked, and where K(1,1) ≤ 0,
-//! divergence, growth and coalescence first show ([`SweepFindings`]).
+//! `hyperbeam sweep`: the frozen-time modes over a range of one load — Mach, v̇ or fuel —
+//! tracked, and where K(1,1) ≤ 0, divergence, growth and coalescence first show
+//! ([`SweepFindings`] in Mach, [`LoadFindings`] in the swept load).
 
 use super::modes_table::mode_json;
 use super::output;
-use super::state::StateArgs;
-use anyhow::{Context, Result, bail};
+use super::state::{LoadKey, Setting, StateArgs};
+use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
 use serde_json::json;
 use std::io::Write;
 use std::process::ExitCode;
-use structure::frozen::{FrozenPoint, SweepFindings, speed_sweep};
+use structure::frozen::{FrozenPoint, LoadFindings, SweepFindings, load_sweep, speed_sweep};
 
 /// `hyperbeam sweep`.
 #[derive(Args, Debug)]
 pub struct SweepArgs {
     #[command(flatten)]
     state: StateArgs,
-    /// Mach range START:STOP:STEP.
+    /// Mach: a range START:STOP:STEP, or one value when `--accel-m-s2` or `--fuel-kg-m` is
+    /// the range (default 0).
     #[arg(long)]
-    mach: String,
+    mach: Option<String>,
     /// Print JSON `{"rows": [...], "summary": {...}}`.
     #[arg(long, conflicts_with = "csv")]
     json: bool,
@@ -28,38 +30,12 @@ pub struct SweepArgs {
     csv: bool,
 }
 
-/// Parse START:STOP:STEP into the Mach values start + k·step (an integer clock).
-fn parse_range(text: &str) -> Result<Vec<f64>> {
-    let parts: Vec<&str> = text.split(':').collect();
-    let [start, stop, step] = parts.as_slice() else {
-        bail!("--mach {text}: expected START:STOP:STEP, e.g. 0:7:0.01");
-    };
-    let number = |s: &str, name: &str| -> Result<f64> {
-        s.trim()
-            .parse::<f64>()
-            .with_context(|| format!("--mach {text}: {name} `{s}` is not a number"))
-    };
-    let (start, stop, step) = (
-        number(start, "START")?,
-        number(stop, "STOP")?,
-        number(step, "STEP")?,
-    );
-    if !(start.is_finite() && stop.is_finite() && start >= 0.0 && stop >= start && stop <= 100.0) {
-        bail!("--mach {text}: need 0 <= START <= STOP <= 100");
-    }
-    if !(step.is_finite() && step > 0.0) {
-        bail!("--mach {text}: STEP must be > 0");
-    }
-    let count = ((stop - start) / step + 1e-9).floor() as u64 + 1;
-    if count > 10_000_000 {
-        bail!("--mach {text}: {count} points; at most 10^7");
-    }
-    Ok((0..count).map(|k| start + k as f64 * step).collect())
-}
-
 /// One row of `--json`.
 #[derive(Serialize)]
 struct SweepRow {
+    /// T = v̇·∫ρ at the point (N; absent in a Mach sweep).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    thrust_n: Option<f64>,
     mach: f64,
     speed_m_s: f64,
     divergent: bool,
@@ -71,43 +47,102 @@ struct SweepRow {
 impl SweepArgs {
     /// Sweep and print (text, CSV or JSON).
     pub fn run(&self) -> Result<ExitCode> {
-        let case = self.state.case()?;
-        let machs = parse_range(&self.mach)?;
-        let sound = self.state.speed_of_sound_m_s;
+        let mut case = self.state.case()?;
+        let mach = self
+            .mach
+            .as_deref()
+            .map(|text| Setting::parse(LoadKey::Mach, text))
+            .transpose()?;
+        if let Some(Setting::Range(values)) = &mach {
+            case.ranges.insert(0, (LoadKey::Mach, values.clone()));
+        }
+        let (key, values) = match case.ranges.as_slice() {
+            [one] => one.clone(),
+            [] => bail!(
+                "give one range START:STOP:STEP: --mach, --accel-m-s2 or --fuel-kg-m (e.g. --mach 0:7:0.01)"
+            ),
+            many => bail!(
+                "only one range at a time: {} are ranges",
+                many.iter()
+                    .map(|(k, _)| format!("--{}", k.option()))
+                    .collect::<Vec<_>>()
+                    .join(" and ")
+            ),
+        };
+        let fixed_mach = mach.as_ref().map_or(0.0, Setting::first);
+        let sound = case.sound_m_s;
         let rigid = case.model.basis().rigid_count();
-        let weights = case.base.thermal_weights.clone();
-        let points = speed_sweep(&case.model, &case.base, sound, &machs, &|_| weights.clone())?;
+        let points = if key == LoadKey::Mach {
+            let weights = case.base.thermal_weights.clone();
+            speed_sweep(&case.model, &case.base, sound, &values, &|_| {
+                weights.clone()
+            })?
+        } else {
+            let loads: Vec<_> = values
+                .iter()
+                .map(|&v| case.at(fixed_mach, key, v))
+                .collect();
+            load_sweep(&case.model, &loads)?
+        };
         let findings = SweepFindings::of(&points, rigid);
+        let load_findings =
+            (key != LoadKey::Mach).then(|| (key, LoadFindings::of(&points, &values, rigid)));
         let mut stdout = output::stdout();
         if self.csv {
-            write!(stdout, "{}", csv(&points, rigid))?;
+            write!(stdout, "{}", csv(&points, rigid, key, &values))?;
         } else if self.json {
-            let summary = json!({
+            let mut summary = json!({
                 "critical_mach_diagonal": findings.stiffness_critical_mach,
                 "divergence_mach": findings.divergence_mach,
                 "first_growth_mach": findings.first_growth_mach,
                 "undamped_coalescence_mach": findings.undamped_coalescence_mach,
-                "points": machs.len(),
+                "points": values.len(),
                 "speed_of_sound_m_s": sound,
             });
-            let rows: Vec<SweepRow> = points
+            if let Some((key, f)) = &load_findings {
+                let k = key.name();
+                summary["swept"] = json!(k);
+                summary[format!("critical_{k}_diagonal")] = json!(f.stiffness_critical);
+                summary[format!("divergence_{k}")] = json!(f.divergence);
+                summary[format!("first_growth_{k}")] = json!(f.first_growth);
+                summary[format!("undamped_coalescence_{k}")] = json!(f.undamped_coalescence);
+            }
+            let rows = points
                 .iter()
-                .map(|p| SweepRow {
-                    mach: p.mach,
-                    speed_m_s: p.speed_m_s,
-                    divergent: p.frozen.is_divergent(),
-                    max_growth_rate_1_s: p.frozen.max_growth_rate_1_s(),
-                    k_diagonal: p.frozen.k_diagonal.clone(),
-                    modes: p.tracked.iter().map(mode_json).collect(),
+                .zip(&values)
+                .map(|(p, &value)| {
+                    let row = SweepRow {
+                        thrust_n: (key != LoadKey::Mach)
+                            .then(|| case.model.thrust_n(&case.at(fixed_mach, key, value))),
+                        mach: p.mach,
+                        speed_m_s: p.speed_m_s,
+                        divergent: p.frozen.is_divergent(),
+                        max_growth_rate_1_s: p.frozen.max_growth_rate_1_s(),
+                        k_diagonal: p.frozen.k_diagonal.clone(),
+                        modes: p.tracked.iter().map(mode_json).collect(),
+                    };
+                    let mut row = serde_json::to_value(row)?;
+                    if key != LoadKey::Mach {
+                        row[key.name()] = json!(value);
+                    }
+                    Ok(row)
                 })
-                .collect();
+                .collect::<Result<Vec<_>>>()?;
             writeln!(
                 stdout,
                 "{}",
                 serde_json::to_string(&json!({ "rows": rows, "summary": summary }))?
             )?;
         } else {
-            print_text(&mut stdout, &case.label, &points, rigid, &findings)?;
+            print_text(
+                &mut stdout,
+                &case.label,
+                &points,
+                rigid,
+                &findings,
+                load_findings.as_ref(),
+                &values,
+            )?;
         }
         stdout.flush()?;
         Ok(ExitCode::SUCCESS)
@@ -116,9 +151,15 @@ impl SweepArgs {
 
 /// The sweep as CSV: K(1,1), K(2,2), σ_max, divergence and the three frequencies and σ of
 /// every tracked mode.
-fn csv(points: &[FrozenPoint], rigid: usize) -> String {
+fn csv(points: &[FrozenPoint], rigid: usize, key: LoadKey, values: &[f64]) -> String {
     let n = points.first().map_or(0, |p| p.tracked.len());
-    let mut header = String::from("mach,speed_m_s,k11,k22,max_growth_rate_1_s,divergent");
+    let swept = key != LoadKey::Mach;
+    let mut header = String::new();
+    if swept {
+        header.push_str(key.name());
+        header.push(',');
+    }
+    header.push_str("mach,speed_m_s,k11,k22,max_growth_rate_1_s,divergent");
     for j in 1..=n {
         header.push_str(&format!(
             ",f{j}_diagonal_hz,f{j}_undamped_hz,f{j}_hz,sigma{j}_1_s"
@@ -127,8 +168,11 @@ fn csv(points: &[FrozenPoint], rigid: usize) -> String {
     let mut out = String::with_capacity(points.len() * 200);
     out.push_str(&header);
     out.push('\n');
-    for p in points {
+    for (p, value) in points.iter().zip(values) {
         let f = &p.frozen;
+        if swept {
+            out.push_str(&format!("{value},"));
+        }
         out.push_str(&format!(
             "{},{},{},{},{},{}",
             p.mach,
@@ -156,26 +200,60 @@ fn print_text(
     points: &[FrozenPoint],
     rigid: usize,
     findings: &SweepFindings,
+    load_findings: Option<&(LoadKey, LoadFindings)>,
+    values: &[f64],
 ) -> std::io::Result<()> {
     writeln!(stdout, "{label}")?;
+    let column = match load_findings {
+        Some((key, _)) => key.name(),
+        None => "Mach",
+    };
     writeln!(
         stdout,
-        "{:>8} {:>12} {:>12} {:>12} {:>12}",
-        "Mach", "K(1,1)", "f1 diag Hz", "f1 full Hz", "max σ 1/s"
+        "{:>10} {:>12} {:>12} {:>12} {:>12}",
+        column, "K(1,1)", "f1 diag Hz", "f1 full Hz", "max σ 1/s"
     )?;
     let every = (points.len() / 40).max(1);
-    for (i, p) in points.iter().enumerate() {
+    for (i, (p, value)) in points.iter().zip(values).enumerate() {
         if i % every == 0 || i + 1 == points.len() {
             writeln!(
                 stdout,
-                "{:>8.3} {:>12.4e} {:>12.3} {:>12.3} {:>12.4}",
-                p.mach,
+                "{:>10.3} {:>12.4e} {:>12.3} {:>12.3} {:>12.4}",
+                value,
                 p.frozen.k_diagonal[rigid],
                 p.tracked[0].diagonal_hz,
                 p.tracked[0].frequency_hz,
                 p.frozen.max_growth_rate_1_s()
             )?;
         }
+    }
+    if let Some((key, f)) = load_findings {
+        let show = |v: Option<f64>| {
+            v.map_or("none in range".to_string(), |m| {
+                format!("{} = {m:.6}", key.name())
+            })
+        };
+        writeln!(
+            stdout,
+            "\nK(1,1) <= 0 first at:           {}",
+            show(f.stiffness_critical)
+        )?;
+        writeln!(
+            stdout,
+            "M⁻¹K real eigenvalue <= 0 at:   {} (rigid modes counted)",
+            show(f.divergence)
+        )?;
+        writeln!(
+            stdout,
+            "M⁻¹K complex pair first at:     {}",
+            show(f.undamped_coalescence)
+        )?;
+        writeln!(
+            stdout,
+            "first growth (σ > 0) at:        {}",
+            show(f.first_growth)
+        )?;
+        return Ok(());
     }
     let show = |v: Option<f64>| v.map_or("none in range".to_string(), |m| format!("Ma {m:.4}"));
     writeln!(

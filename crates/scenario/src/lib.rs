@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use structure::simulation::AnalysisConfig;
 use structure::vehicle::VehicleConfig;
-use structure::{ModelConfig, StructuralModel, TemperatureProfile, Vehicle};
+use structure::{ModelConfig, StructuralModel, StructureError, TemperatureProfile, Vehicle};
 use trajectory::{Flight, FlightConfig};
 
 /// `[vehicle]`: a file, or the vehicle written inline.
@@ -115,6 +115,7 @@ impl Scenario {
             option: e,
         })?;
         let flight = Flight::new(&file.flight, &vehicle.outline(), &base, path)?;
+        check_aerodynamics(&file, &flight, path)?;
         let name = path
             .file_stem()
             .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
@@ -144,6 +145,32 @@ impl Scenario {
             self.temperature_profiles(),
         )
     }
+}
+
+/// Piston theory takes the free stream's density from US76: the flight's altitude must stay in
+/// its range.
+fn check_aerodynamics(
+    file: &ScenarioFile,
+    flight: &Flight,
+    path: &Path,
+) -> Result<(), ScenarioError> {
+    use trajectory::us76::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
+    if file.model.aerodynamics != structure::model::Aerodynamics::PistonTheory {
+        return Ok(());
+    }
+    let (lo, hi) = flight.altitude_range_m();
+    if lo >= MIN_ALTITUDE_M && hi <= MAX_ALTITUDE_M {
+        return Ok(());
+    }
+    Err(StructureError::Invalid {
+        file: path.to_path_buf(),
+        key: "model.aerodynamics".into(),
+        value: "\"piston_theory\"".into(),
+        expected: format!(
+            "a flight whose altitude stays in [{MIN_ALTITUDE_M}, {MAX_ALTITUDE_M}] m, the US76 range piston theory takes its density from (this flight spans [{lo}, {hi}] m)"
+        ),
+    }
+    .into())
 }
 
 /// The shapes of a flight's temperature field, in the structure's form.

@@ -1,4 +1,6 @@
-//! Galerkin matrices of the paper (Eqs 10–12) and their affine decomposition.
+//! Galerkin matrices of the paper (Eqs 10–12) and their affine decomposition; each term's
+//! coefficients are computed in its own file under [`crate::terms`], this file samples the
+//! basis and the fields for them and assembles.
 //!
 //! With P = −v̇R, R(x) = ∫ₓˡρ and P_x = v̇ρ, the v̇ρφᵢφⱼ′ term of Eq. 12 cancels −P_xφᵢφⱼ′ and
 //!
@@ -19,10 +21,16 @@
 
 use crate::basis::Basis;
 use crate::error::StructureError;
-use crate::model::ModelSwitches;
+use crate::model::{Aerodynamics, ModelSwitches};
 use crate::quadrature::{Quadrature, gauss_legendre};
+use crate::terms::aerodynamic::{self, PistonFactors};
+use crate::terms::thermal::{self, Softening};
+use crate::terms::{
+    self, Coefficients, DensityField, FactorValues, Matrices, SampledBasis, TermContext, basis_row,
+    thrust, transport,
+};
 use crate::vehicle::Vehicle;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use std::sync::Arc;
 
 /// One shape ψ(x/l) of the temperature field, ΔT(x, t) = Σ_k w_k(t)·ψ_k(x/l) (the flight's
@@ -61,30 +69,7 @@ impl TemperatureProfile {
     }
 }
 
-/// The instantaneous inputs of the structure: what the flight state means to M, C, K.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct LoadState {
-    /// v (m/s).
-    pub speed_m_s: f64,
-    /// v̇ (m/s²).
-    pub accel_m_s2: f64,
-    /// Fuel per length in each region (kg/m).
-    pub fuel_kg_m: Vec<f64>,
-    /// Weight of each temperature shape (see [`TemperatureProfile`]).
-    pub thermal_weights: Vec<f64>,
-}
-
-impl LoadState {
-    /// What the flight state at t means to the structure: v, v̇, fuel, thermal weights.
-    pub fn from_flight(f: &trajectory::FlightState) -> Self {
-        Self {
-            speed_m_s: f.speed_m_s,
-            accel_m_s2: f.accel_m_s2,
-            fuel_kg_m: f.fuel_kg_m.clone(),
-            thermal_weights: f.thermal_weights.clone(),
-        }
-    }
-}
+pub use crate::terms::LoadState;
 
 /// M, C, K at one instant.
 #[derive(Clone, Debug, PartialEq)]
@@ -145,34 +130,6 @@ pub fn state_matrix_into(solved: &DMatrix<f64>, omega0: Option<&[f64]>, a: &mut 
     }
 }
 
-/// The four matrices one density component contributes, per unit of its amount.
-#[derive(Clone, Debug)]
-struct DensityTerms {
-    mass: DMatrix<f64>,
-    /// C per unit v.
-    damping: DMatrix<f64>,
-    /// K per unit v².
-    centripetal: DMatrix<f64>,
-    /// K per unit v̇.
-    axial: DMatrix<f64>,
-}
-
-/// A mass-per-length field sampled for quadrature: values, smooth slope, R(x) = ∫ₓˡ, jumps.
-struct DensityField {
-    value: Vec<f64>,
-    slope: Vec<f64>,
-    remaining: Vec<f64>,
-    /// (x_k, ρ(x_k⁺) − ρ(x_k⁻)) at interior points.
-    jumps: Vec<(f64, f64)>,
-}
-
-/// Basis functions sampled at the quadrature points: rows = points, columns = functions.
-struct SampledBasis {
-    value: DMatrix<f64>,
-    slope: DMatrix<f64>,
-    curvature: DMatrix<f64>,
-}
-
 /// Quadrature resolution: pieces no longer than l/(n + 2) (≤ l/16), `ORDER` points each.
 const ORDER: usize = 12;
 
@@ -184,15 +141,14 @@ pub struct StructuralModel {
     switches: ModelSwitches,
     profiles: Vec<TemperatureProfile>,
     rule_refinement: usize,
-    components: Vec<DensityTerms>,
-    elastic: DMatrix<f64>,
-    thermal: Vec<DMatrix<f64>>,
-    /// α_E ψₛ(x_p) at each quadrature point p, per shape (for the E > 0 check).
-    softening: Vec<Vec<f64>>,
-    /// minₚ of each shape's `softening` and 0 (≤ 0).
-    softening_min: Vec<f64>,
-    /// maxₚ of each shape's `softening` and 0 (≥ 0).
-    softening_max: Vec<f64>,
+    /// Every term's coefficients in assembly order.
+    coefficients: Coefficients,
+    /// α_E ψₛ at the quadrature points (for the E > 0 check).
+    softening: Softening,
+    /// ∫₀ˡρ of each density component (kg, per kg/m of fuel for a region).
+    component_mass_kg: Vec<f64>,
+    /// Whether piston-theory coefficients are present.
+    piston_theory: bool,
     /// Boundary matrices [φᵢφⱼ] at x = l and at x = 0.
     ends: [DMatrix<f64>; 2],
 }
@@ -224,60 +180,51 @@ impl StructuralModel {
             switches,
             profiles,
             rule_refinement: refinement.max(1),
-            components: Vec::new(),
-            elastic: DMatrix::zeros(0, 0),
-            thermal: Vec::new(),
-            softening: Vec::new(),
-            softening_min: Vec::new(),
-            softening_max: Vec::new(),
+            coefficients: Coefficients::default(),
+            softening: Softening::default(),
+            component_mass_kg: Vec::new(),
+            piston_theory: switches.aerodynamics == Aerodynamics::PistonTheory,
             ends: [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)],
         };
         let rule = model.rule();
         let sampled = model.sample_basis(&rule);
-        let n_regions = vehicle.fuel_regions.len();
-        model.components = (0..=n_regions)
-            .map(|d| {
-                let field = model.component_field(&rule, d);
-                model.density_terms(&rule, &sampled, &field)
-            })
-            .collect();
-        let e0_i: Vec<f64> = rule
-            .points
-            .iter()
-            .map(|&x| {
-                let seg = &vehicle.segments[vehicle.segment_index_at(x)];
-                seg.material.youngs_modulus_pa * seg.section_at(x).second_moment_m4
-            })
-            .collect();
-        model.elastic = weighted(&sampled.curvature, &rule.weights, &e0_i, &sampled.curvature);
-        let l = vehicle.length_m();
-        for profile in &model.profiles {
-            let alpha_dt: Vec<f64> = rule
-                .points
-                .iter()
-                .map(|&x| {
-                    let seg = &vehicle.segments[vehicle.segment_index_at(x)];
-                    seg.material.thermoelastic_coefficient_1_k * profile.delta_t_k(x / l)
-                })
-                .collect();
-            let f: Vec<f64> = alpha_dt.iter().zip(&e0_i).map(|(a, e)| a * e).collect();
-            let k = if switches.thermal {
-                weighted(&sampled.curvature, &rule.weights, &f, &sampled.curvature)
-            } else {
-                DMatrix::zeros(model.basis.len(), model.basis.len())
-            };
-            model.thermal.push(k);
-            model
-                .softening_min
-                .push(alpha_dt.iter().copied().fold(0.0, f64::min));
-            model
-                .softening_max
-                .push(alpha_dt.iter().copied().fold(0.0, f64::max));
-            model.softening.push(alpha_dt);
+        let ctx = TermContext {
+            weights: &rule.weights,
+            sampled: &sampled,
+            basis: &model.basis,
+        };
+        let mut coefficients = Coefficients::default();
+        let ei0 = thermal::bending_rigidity(vehicle, &rule.points);
+        thermal::add_elastic(&ctx, &ei0, &mut coefficients);
+        let mut component_mass_kg = Vec::new();
+        for d in 0..=vehicle.fuel_regions.len() {
+            let field = model.component_field(&rule, d);
+            model.density_terms(&ctx, &field, d, &mut coefficients);
+            component_mass_kg.push(field.total);
         }
-        let at = |x: f64| model.basis_row(x).0;
+        let softening = thermal::add_shapes(
+            switches.thermal,
+            vehicle,
+            &model.profiles,
+            &rule.points,
+            &ei0,
+            &ctx,
+            &mut coefficients,
+        );
+        if model.piston_theory {
+            aerodynamic::add(
+                &ctx,
+                &aerodynamic::widths(vehicle, &rule.points),
+                &mut coefficients,
+            );
+        }
+        let l = vehicle.length_m();
+        let at = |x: f64| basis_row(&model.basis, x).0;
         let (tip, aft) = (at(l), at(0.0));
         model.ends = [&tip * tip.transpose(), &aft * aft.transpose()];
+        model.coefficients = coefficients;
+        model.softening = softening;
+        model.component_mass_kg = component_mass_kg;
         model
     }
 
@@ -317,15 +264,6 @@ impl StructuralModel {
         breakpoints.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * l);
         let pieces = (self.basis.elastic_count() + 2).max(16) as f64;
         Quadrature::composite(&breakpoints, l / pieces, ORDER * self.rule_refinement)
-    }
-
-    fn basis_row(&self, x: f64) -> (DVector<f64>, DVector<f64>) {
-        let n = self.basis.len();
-        let values: Vec<_> = (0..n).map(|i| self.basis.evaluate(i, x)).collect();
-        (
-            DVector::from_iterator(n, values.iter().map(|v| v.value)),
-            DVector::from_iterator(n, values.iter().map(|v| v.slope)),
-        )
     }
 
     fn sample_basis(&self, rule: &Quadrature) -> SampledBasis {
@@ -398,6 +336,7 @@ impl StructuralModel {
             value: Vec::with_capacity(rule.points.len()),
             slope: Vec::with_capacity(rule.points.len()),
             remaining: Vec::with_capacity(rule.points.len()),
+            total: forward[0] + integral(0, 0.0, v.segments[0].x_end_m),
             jumps: Vec::new(),
         };
         for &x in &rule.points {
@@ -419,48 +358,19 @@ impl StructuralModel {
         field
     }
 
+    /// The terms proportional to density component `component`'s amount: inertia, transport,
+    /// thrust (in this order, the order of the sums).
     fn density_terms(
         &self,
-        rule: &Quadrature,
-        b: &SampledBasis,
+        ctx: &TermContext,
         field: &DensityField,
-    ) -> DensityTerms {
-        let n = self.basis.len();
-        let w = &rule.weights;
-        let sw = self.switches;
-        let mass = weighted(&b.value, w, &field.value, &b.value);
-        let mut damping = DMatrix::zeros(n, n);
-        let mut centripetal = DMatrix::zeros(n, n);
-        if sw.coriolis {
-            let twice: Vec<f64> = field.value.iter().map(|r| 2.0 * r).collect();
-            damping += weighted(&b.value, w, &twice, &b.slope);
-        }
-        if sw.density_gradient {
-            damping += weighted(&b.value, w, &field.slope, &b.value);
-        }
-        if sw.centripetal {
-            centripetal += weighted(&b.value, w, &field.value, &b.curvature);
-            centripetal += weighted(&b.value, w, &field.slope, &b.slope);
-        }
-        for &(x, jump) in &field.jumps {
-            let (phi, dphi) = self.basis_row(x);
-            if sw.density_gradient {
-                damping += jump * &phi * phi.transpose();
-            }
-            if sw.centripetal {
-                centripetal += jump * &phi * dphi.transpose();
-            }
-        }
-        let axial = if sw.axial_force {
-            weighted(&b.value, w, &field.remaining, &b.curvature)
-        } else {
-            DMatrix::zeros(n, n)
-        };
-        DensityTerms {
-            mass,
-            damping,
-            centripetal,
-            axial,
+        component: usize,
+        out: &mut Coefficients,
+    ) {
+        terms::inertia(ctx, field, component, out);
+        transport::add(&self.switches, ctx, field, component, out);
+        if self.switches.axial_force {
+            thrust::add(self.switches.thrust, ctx, field, component, out);
         }
     }
 
@@ -477,6 +387,36 @@ impl StructuralModel {
         );
     }
 
+    /// The factors of the terms at `load`.
+    fn factor_values<'l>(&self, load: &'l LoadState) -> FactorValues<'l> {
+        let v = load.speed_m_s;
+        FactorValues {
+            speed_m_s: v,
+            speed_squared: v * v,
+            accel_m_s2: load.accel_m_s2,
+            thermal_weights: &load.thermal_weights,
+            piston: if self.piston_theory {
+                PistonFactors::at(load)
+            } else {
+                PistonFactors::default()
+            },
+        }
+    }
+
+    /// Whether the model carries the piston-theory load (and so reads the load's altitude).
+    pub fn has_aerodynamics(&self) -> bool {
+        self.piston_theory
+    }
+
+    /// The thrust T = v̇·∫₀ˡρ (N) at `load`: what accelerates the whole vehicle.
+    pub fn thrust_n(&self, load: &LoadState) -> f64 {
+        let mut mass = self.component_mass_kg[0];
+        for (m, f) in self.component_mass_kg[1..].iter().zip(&load.fuel_kg_m) {
+            mass += m * f;
+        }
+        load.accel_m_s2 * mass
+    }
+
     /// M, C, K at `load` by the affine decomposition: a few n×n multiply-adds.
     pub fn assemble(&self, load: &LoadState) -> SystemMatrices {
         let mut out = SystemMatrices::zeros(self.dof());
@@ -487,25 +427,16 @@ impl StructuralModel {
     /// As [`assemble`](Self::assemble), into existing storage (no allocation).
     pub fn assemble_into(&self, load: &LoadState, out: &mut SystemMatrices) {
         self.check_load(load);
-        let v = load.speed_m_s;
-        let (v2, a) = (v * v, load.accel_m_s2);
-        out.mass.copy_from(&self.components[0].mass);
-        out.damping.copy_from(&self.components[0].damping);
-        out.damping *= v;
-        out.stiffness.copy_from(&self.elastic);
-        add_scaled(&mut out.stiffness, v2, &self.components[0].centripetal);
-        add_scaled(&mut out.stiffness, a, &self.components[0].axial);
-        for (terms, &f) in self.components[1..].iter().zip(&load.fuel_kg_m) {
-            add_scaled(&mut out.mass, f, &terms.mass);
-            add_scaled(&mut out.damping, v * f, &terms.damping);
-            add_scaled(&mut out.stiffness, v2 * f, &terms.centripetal);
-            add_scaled(&mut out.stiffness, a * f, &terms.axial);
-        }
-        for (k, &w) in self.thermal.iter().zip(&load.thermal_weights) {
-            if w != 0.0 {
-                add_scaled(&mut out.stiffness, w, k);
-            }
-        }
+        let values = self.factor_values(load);
+        self.coefficients.assemble_into(
+            &values,
+            &load.fuel_kg_m,
+            &mut Matrices {
+                mass: &mut out.mass,
+                damping: &mut out.damping,
+                stiffness: &mut out.stiffness,
+            },
+        );
     }
 
     /// Smallest E/E₀ along the beam at these thermal weights; the model needs it > 0.
@@ -513,11 +444,12 @@ impl StructuralModel {
         if !self.switches.thermal || thermal_weights.iter().all(|&w| w == 0.0) {
             return 1.0;
         }
-        let points = self.softening.first().map_or(0, Vec::len);
+        let points = self.softening.per_shape.first().map_or(0, Vec::len);
         (0..points)
             .map(|p| {
                 1.0 + self
                     .softening
+                    .per_shape
                     .iter()
                     .zip(thermal_weights)
                     .map(|(s, w)| w * s[p])
@@ -534,9 +466,10 @@ impl StructuralModel {
         if self.switches.thermal {
             let bound = 1.0
                 + self
-                    .softening_min
+                    .softening
+                    .min
                     .iter()
-                    .zip(&self.softening_max)
+                    .zip(&self.softening.max)
                     .zip(thermal_weights)
                     .map(|((lo, hi), w)| (w * lo).min(w * hi))
                     .sum::<f64>();
@@ -559,25 +492,18 @@ impl StructuralModel {
     }
 
     /// M, C, K at `load` by direct quadrature of the total fields (no decomposition): the
-    /// reference the affine assembly is tested against.
+    /// reference the affine assembly is tested against. The terms' coefficients of the total
+    /// density (one component) and of the total E, evaluated at the same factors.
     pub fn assemble_direct(&self, load: &LoadState) -> SystemMatrices {
         self.check_load(load);
         let rule = self.rule();
-        let b = self.sample_basis(&rule);
-        let v = &self.vehicle;
-        let total = |seg: usize, x: f64| -> (f64, f64) {
-            let s = &v.segments[seg];
-            let p = s.section_at(x);
-            let mut rho = s.material.density_kg_m3 * p.area_m2;
-            for (region, &f) in v.fuel_regions.iter().zip(&load.fuel_kg_m) {
-                if region.segments.contains(&seg) {
-                    rho += f;
-                }
-            }
-            (rho, s.material.density_kg_m3 * p.area_slope_m)
+        let sampled = self.sample_basis(&rule);
+        let ctx = TermContext {
+            weights: &rule.weights,
+            sampled: &sampled,
+            basis: &self.basis,
         };
-        let field = self.field_from(&rule, &total);
-        let terms = self.density_terms(&rule, &b, &field);
+        let v = &self.vehicle;
         let l = v.length_m();
         let ei: Vec<f64> = rule
             .points
@@ -595,14 +521,40 @@ impl StructuralModel {
                 e * s.section_at(x).second_moment_m4
             })
             .collect();
-        let speed = load.speed_m_s;
-        SystemMatrices {
-            mass: terms.mass,
-            damping: speed * terms.damping,
-            stiffness: weighted(&b.curvature, &rule.weights, &ei, &b.curvature)
-                + speed * speed * terms.centripetal
-                + load.accel_m_s2 * terms.axial,
+        let total = |seg: usize, x: f64| -> (f64, f64) {
+            let s = &v.segments[seg];
+            let p = s.section_at(x);
+            let mut rho = s.material.density_kg_m3 * p.area_m2;
+            for (region, &f) in v.fuel_regions.iter().zip(&load.fuel_kg_m) {
+                if region.segments.contains(&seg) {
+                    rho += f;
+                }
+            }
+            (rho, s.material.density_kg_m3 * p.area_slope_m)
+        };
+        let field = self.field_from(&rule, &total);
+        let mut coefficients = Coefficients::default();
+        thermal::add_elastic(&ctx, &ei, &mut coefficients);
+        self.density_terms(&ctx, &field, 0, &mut coefficients);
+        if self.piston_theory {
+            aerodynamic::add(
+                &ctx,
+                &aerodynamic::widths(v, &rule.points),
+                &mut coefficients,
+            );
         }
+        let n = self.dof();
+        let mut out = SystemMatrices::zeros(n);
+        coefficients.assemble_into(
+            &self.factor_values(load),
+            &[],
+            &mut Matrices {
+                mass: &mut out.mass,
+                damping: &mut out.damping,
+                stiffness: &mut out.stiffness,
+            },
+        );
+        out
     }
 
     /// The boundary matrix [ρφᵢφⱼ]₀ˡ = ρ(l)φ(l)φ(l)ᵀ − ρ(0)φ(0)φ(0)ᵀ at `load`'s fuel.
@@ -620,20 +572,4 @@ impl StructuralModel {
         let last = v.segments.len() - 1;
         rho_at(last, v.length_m()) * &self.ends[0] - rho_at(0, 0.0) * &self.ends[1]
     }
-}
-
-/// out += s·m, element-wise.
-fn add_scaled(out: &mut DMatrix<f64>, s: f64, m: &DMatrix<f64>) {
-    for (o, x) in out.as_mut_slice().iter_mut().zip(m.as_slice()) {
-        *o += s * x;
-    }
-}
-
-/// ∫ a_i(x) f(x) b_j(x) dx ≈ Σ_p w_p f_p a[p, i] b[p, j], as aᵀ·diag(w f)·b.
-fn weighted(a: &DMatrix<f64>, w: &[f64], f: &[f64], b: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut scaled = b.clone();
-    for (p, mut row) in scaled.row_iter_mut().enumerate() {
-        row *= w[p] * f[p];
-    }
-    a.transpose() * scaled
 }

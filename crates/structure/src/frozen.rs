@@ -51,26 +51,36 @@ pub fn speed_sweep(
     machs: &[f64],
     weights: &(dyn Fn(f64) -> Vec<f64> + Sync),
 ) -> Result<Vec<FrozenPoint>, StructureError> {
-    let frozen = machs
-        .par_iter()
-        .map(|&mach| {
-            let load = LoadState {
-                speed_m_s: mach * sound_m_s,
-                thermal_weights: weights(mach),
-                ..base.clone()
-            };
-            analyze_load(model, &load, 0.0)
+    let loads: Vec<LoadState> = machs
+        .iter()
+        .map(|&mach| LoadState {
+            speed_m_s: mach * sound_m_s,
+            mach,
+            thermal_weights: weights(mach),
+            ..base.clone()
         })
+        .collect();
+    load_sweep(model, &loads)
+}
+
+/// A frozen-time sweep over any loads (in sweep order): analysed in parallel, tracked in order.
+pub fn load_sweep(
+    model: &StructuralModel,
+    loads: &[LoadState],
+) -> Result<Vec<FrozenPoint>, StructureError> {
+    let frozen = loads
+        .par_iter()
+        .map(|load| analyze_load(model, load, 0.0))
         .collect::<Result<Vec<_>, _>>()?;
     let mut tracker = ModeTracker::new();
     let rigid = model.basis().rigid_count();
-    Ok(machs
+    Ok(loads
         .iter()
         .zip(frozen)
-        .map(|(&mach, frozen)| FrozenPoint {
+        .map(|(load, frozen)| FrozenPoint {
             t_s: 0.0,
-            mach,
-            speed_m_s: mach * sound_m_s,
+            mach: load.mach,
+            speed_m_s: load.speed_m_s,
             tracked: tracker.track(&frozen, rigid),
             frozen,
         })
@@ -95,7 +105,7 @@ pub fn along_flight(
         let f = integrator
             .state_at(t)
             .map_err(|cause| StructureError::Flight { t_s: t, cause })?;
-        let load = LoadState {
+        let mut load = LoadState {
             speed_m_s: hold_speed_m_s.unwrap_or(f.speed_m_s),
             ..LoadState::from_flight(&f)
         };
@@ -104,6 +114,7 @@ pub fn along_flight(
         } else {
             load.speed_m_s / f.speed_of_sound_m_s
         };
+        load.mach = mach;
         let frozen = analyze_load(model, &load, t)?;
         out.push(FrozenPoint {
             t_s: t,
@@ -143,6 +154,41 @@ impl SweepFindings {
             divergence_mach: first(&FrozenModes::is_divergent),
             first_growth_mach: first(&FrozenModes::grows),
             undamped_coalescence_mach: first(&FrozenModes::undamped_coalesced),
+        }
+    }
+}
+
+/// Where a sweep over any one load first shows each event: the swept value of the first point
+/// with it, None when no point does.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LoadFindings {
+    /// K(1,1) ≤ 0 (elastic function 1).
+    pub stiffness_critical: Option<f64>,
+    /// M⁻¹K has a real eigenvalue ≤ 0, rigid modes counted, rigid-body zeros excluded
+    /// ([`FrozenModes::diverges_counting_rigid`]).
+    pub divergence: Option<f64>,
+    /// An elastic mode grows ([`FrozenModes::grows`]).
+    pub first_growth: Option<f64>,
+    /// Two elastic eigenvalues of M⁻¹K coalesced into a complex pair.
+    pub undamped_coalescence: Option<f64>,
+}
+
+impl LoadFindings {
+    /// The findings of `points` at the swept `values` (one per point, in sweep order).
+    pub fn of(points: &[FrozenPoint], values: &[f64], rigid: usize) -> Self {
+        assert_eq!(points.len(), values.len(), "one swept value per point");
+        let first = |event: &dyn Fn(&FrozenModes) -> bool| {
+            points
+                .iter()
+                .zip(values)
+                .find(|(p, _)| event(&p.frozen))
+                .map(|(_, &v)| v)
+        };
+        Self {
+            stiffness_critical: first(&|f| f.k_diagonal[rigid] <= 0.0),
+            divergence: first(&FrozenModes::diverges_counting_rigid),
+            first_growth: first(&FrozenModes::grows),
+            undamped_coalescence: first(&FrozenModes::undamped_coalesced),
         }
     }
 }

@@ -35,6 +35,7 @@ pub mod model;
 pub mod quadrature;
 pub mod reference;
 pub mod simulation;
+pub mod terms;
 /// The observer interface of the flight loop (defined in [`simulation::observer`]).
 pub use simulation::observer;
 pub mod tracking;
@@ -45,7 +46,7 @@ pub use basis::{Basis, BasisKind};
 pub use error::StructureError;
 pub use fault::{FaultKind, InjectedFault};
 pub use modal::{FrozenModes, ModeKind, StateMode, UndampedMode, analyze};
-pub use model::{ModelConfig, ModelSwitches, Preset};
+pub use model::{Aerodynamics, ModelConfig, ModelSwitches, Preset, ThrustModel};
 pub use vehicle::Vehicle;
 
 #[cfg(test)]

@@ -99,6 +99,23 @@ impl FrozenModes {
         self.undamped.iter().any(UndampedMode::is_divergent)
     }
 
+    /// Some eigenvalue of M⁻¹K, of an elastic or a rigid mode, is real and ≤ 0 without being a
+    /// rigid-body zero (|μ| ≤ 1e-8·maxⱼ|μⱼ|, where round-off leaves the zeros of the rigid
+    /// translation and of a pitch no load acts on): a rigid pitch a dead thrust or the air
+    /// turns unstable counts. [`is_divergent`](Self::is_divergent) counts elastic modes only.
+    pub fn diverges_counting_rigid(&self) -> bool {
+        let scale = self
+            .undamped
+            .iter()
+            .map(|u| u.eigenvalue.norm())
+            .fold(0.0, f64::max);
+        self.undamped.iter().any(|u| {
+            let real = u.eigenvalue.im.abs() <= 1e-9 * u.eigenvalue.norm().max(1.0);
+            let zero = u.kind == ModeKind::Rigid && u.eigenvalue.norm() <= RIGID_ZERO * scale;
+            real && u.eigenvalue.re <= 0.0 && !zero
+        })
+    }
+
     /// Some elastic mode grows: σ_max > 1e-9·max(1, maxⱼ|λⱼ|) (1/s). σ of a neutral mode is
     /// round-off of the eigen-solve, which scales with the largest |λ|, hence the relative
     /// bound.
@@ -120,6 +137,11 @@ impl FrozenModes {
         })
     }
 }
+
+/// Largest |μ| of a rigid-body zero of M⁻¹K, relative to the largest |μ|: the zero of a rigid
+/// function no load acts on comes out of the eigen-solve at round-off, and a Jordan pair (the
+/// pitch a follower thrust couples to the translation) splits to about √(ε·max|μ|).
+const RIGID_ZERO: f64 = 1e-8;
 
 /// Relative size of the eigen-solve's round-off in σ and Im μ.
 const GROWTH_ROUND_OFF: f64 = 1e-9;

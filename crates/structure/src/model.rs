@@ -14,6 +14,31 @@ pub enum Preset {
     BodyFrame,
 }
 
+/// Which operator the axial force of the thrust gives K (docs/model.md §3.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ThrustModel {
+    /// The paper's v̇∫Rφᵢφⱼ″: the follower load plus the transport term v̇∫ρφᵢφⱼ′.
+    #[default]
+    Paper,
+    /// A thrust that stays aligned with the aft end's slope (Beal 1965): the geometric stiffness
+    /// ∫Nφᵢ′φⱼ′ and the boundary term −Tφᵢ(0)φⱼ′(0).
+    Follower,
+    /// A thrust of fixed direction in space: the geometric stiffness alone.
+    Dead,
+}
+
+/// Which aerodynamic load acts on the faces (docs/model.md §3.6).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Aerodynamics {
+    /// No aerodynamic load.
+    #[default]
+    None,
+    /// First-order piston theory on both faces: stiffness ∝ q/β, damping ∝ q/(βV).
+    PistonTheory,
+}
+
 /// The `[model]` table: a preset plus explicit overrides.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -34,6 +59,12 @@ pub struct ModelConfig {
     pub axial_force: Option<bool>,
     /// Thermal softening E = E₀(1 + α_E ΔT).
     pub thermal: Option<bool>,
+    /// The thrust's operator (when `axial_force` is on).
+    #[serde(default)]
+    pub thrust: ThrustModel,
+    /// The aerodynamic load.
+    #[serde(default)]
+    pub aerodynamics: Aerodynamics,
 }
 
 /// Resolved switches.
@@ -51,6 +82,10 @@ pub struct ModelSwitches {
     pub axial_force: bool,
     /// Thermal softening.
     pub thermal: bool,
+    /// The thrust's operator.
+    pub thrust: ThrustModel,
+    /// The aerodynamic load.
+    pub aerodynamics: Aerodynamics,
 }
 
 impl Default for ModelSwitches {
@@ -70,6 +105,8 @@ impl ModelConfig {
             centripetal: self.centripetal.unwrap_or(transport),
             axial_force: self.axial_force.unwrap_or(true),
             thermal: self.thermal.unwrap_or(true),
+            thrust: self.thrust,
+            aerodynamics: self.aerodynamics,
         }
     }
 }

@@ -53,5 +53,7 @@ pub fn x51a_load(
         accel_m_s2,
         fuel_kg_m: vec![fuel_kg_m],
         thermal_weights,
+        mach,
+        altitude_m: 0.0,
     }
 }

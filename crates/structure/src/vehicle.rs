@@ -119,17 +119,25 @@ pub struct SectionProperties {
     pub area_slope_m: f64,
     /// Second moment of area I (m⁴).
     pub second_moment_m4: f64,
+    /// Width b across the bending plane (m): the outer diameter, side or width; the span of
+    /// the two faces that carry an aerodynamic pressure (docs/model.md §3.6).
+    pub width_m: f64,
 }
 
 /// The geometry of a segment once blends are resolved.
 #[derive(Clone, Debug, PartialEq)]
 enum Geometry {
-    /// A, I constant.
-    Constant { area_m2: f64, second_moment_m4: f64 },
-    /// A, I linear from start to end.
+    /// A, I and the width constant.
+    Constant {
+        area_m2: f64,
+        second_moment_m4: f64,
+        width_m: f64,
+    },
+    /// A, I and the width linear from start to end.
     Linear {
         area_m2: [f64; 2],
         second_moment_m4: [f64; 2],
+        width_m: [f64; 2],
     },
     /// Rectangular tube of linearly varying height.
     TaperedBox {
@@ -199,18 +207,22 @@ impl Geometry {
             Geometry::Constant {
                 area_m2,
                 second_moment_m4,
+                width_m,
             } => SectionProperties {
                 area_m2,
                 area_slope_m: 0.0,
                 second_moment_m4,
+                width_m,
             },
             Geometry::Linear {
                 area_m2: a,
                 second_moment_m4: i,
+                width_m: b,
             } => SectionProperties {
                 area_m2: a[0] + xi * (a[1] - a[0]),
                 area_slope_m: (a[1] - a[0]) / length_m,
                 second_moment_m4: i[0] + xi * (i[1] - i[0]),
+                width_m: b[0] + xi * (b[1] - b[0]),
             },
             Geometry::TaperedBox {
                 width_m,
@@ -224,6 +236,7 @@ impl Geometry {
                     area_m2,
                     area_slope_m: 2.0 * wall_m * (h[1] - h[0]) / length_m,
                     second_moment_m4,
+                    width_m,
                 }
             }
         }
@@ -502,6 +515,7 @@ fn section_geometry(
             Some(Geometry::Constant {
                 area_m2,
                 second_moment_m4,
+                width_m: outer_diameter_m,
             })
         }
         SectionConfig::RectangularTube {
@@ -521,6 +535,7 @@ fn section_geometry(
             Some(Geometry::Constant {
                 area_m2,
                 second_moment_m4,
+                width_m,
             })
         }
         SectionConfig::SquareTube { side_m, wall_m } => {
@@ -530,6 +545,7 @@ fn section_geometry(
             Some(Geometry::Constant {
                 area_m2,
                 second_moment_m4,
+                width_m: side_m,
             })
         }
         SectionConfig::TaperedBox {
@@ -586,6 +602,7 @@ fn place_segments(
                 Geometry::Linear {
                     area_m2: [start.area_m2, end.area_m2],
                     second_moment_m4: [start.second_moment_m4, end.second_moment_m4],
+                    width_m: [start.width_m, end.width_m],
                 }
             }
         };

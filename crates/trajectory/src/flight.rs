@@ -194,6 +194,11 @@ impl Flight {
         })
     }
 
+    /// The lowest and the highest geometric altitude of the flight (m).
+    pub fn altitude_range_m(&self) -> (f64, f64) {
+        self.model.altitude.range_m()
+    }
+
     /// End time of the flight (s): `end.duration_s`, or the first time Mach reaches `end.mach`
     /// (found by a pre-pass), or the last row of a measured trajectory without either, or the
     /// time given to [`with_end_s`](Self::with_end_s).

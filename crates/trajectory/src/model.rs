@@ -85,6 +85,18 @@ pub(crate) enum AltitudeProfile {
 }
 
 impl AltitudeProfile {
+    /// The lowest and the highest altitude (m): at the knots, as it is linear between them.
+    pub(crate) fn range_m(&self) -> (f64, f64) {
+        match self {
+            AltitudeProfile::Constant(h) => (*h, *h),
+            AltitudeProfile::Table { altitude_m, .. } => altitude_m
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| {
+                    (lo.min(h), hi.max(h))
+                }),
+        }
+    }
+
     pub(crate) fn at(&self, t: f64) -> f64 {
         match self {
             AltitudeProfile::Constant(h) => *h,

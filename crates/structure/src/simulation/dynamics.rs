@@ -57,13 +57,6 @@ impl<'a> Dynamics<'a> {
             .map_err(|cause| StructureError::Flight { t_s: t, cause })
     }
 
-    fn load_from(&mut self, f: &FlightState) {
-        self.load.speed_m_s = f.speed_m_s;
-        self.load.accel_m_s2 = f.accel_m_s2;
-        self.load.fuel_kg_m.clone_from(&f.fuel_kg_m);
-        self.load.thermal_weights.clone_from(&f.thermal_weights);
-    }
-
     /// A_z(t) = [[0, diag Ω₀], [−M⁻¹K·diag(1/Ω₀), −M⁻¹C]] into `a` (2n×2n).
     pub(super) fn state_matrix(
         &mut self,
@@ -71,7 +64,7 @@ impl<'a> Dynamics<'a> {
         a: &mut DMatrix<f64>,
     ) -> Result<(), StructureError> {
         let f = self.flight_state(t)?;
-        self.load_from(&f);
+        self.load.set_from_flight(&f);
         self.model.assemble_into(&self.load, &mut self.matrices);
         let n = self.omega0.len();
         if InjectedFault::hits(self.fault.as_ref(), FaultKind::NonFinite, t) {

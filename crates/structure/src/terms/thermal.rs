@@ -1,0 +1,81 @@
+//! Bending stiffness and thermal softening (docs/model.md §3.5):
+//! E(x, t) = E₀(1 + α_E ΔT(x, t)), ΔT = Σₛ wₛ(t)ψₛ(x/l), so
+//! K += ∫E₀Iφᵢ″φⱼ″ + Σₛ wₛ ∫α_E ψₛ E₀I φᵢ″φⱼ″ (one coefficient per temperature shape).
+
+use super::{Coefficients, Factor, Target, TermContext};
+use crate::assembly::TemperatureProfile;
+use crate::vehicle::Vehicle;
+
+/// E₀I at each quadrature point.
+pub(crate) fn bending_rigidity(vehicle: &Vehicle, points: &[f64]) -> Vec<f64> {
+    points
+        .iter()
+        .map(|&x| {
+            let seg = &vehicle.segments[vehicle.segment_index_at(x)];
+            seg.material.youngs_modulus_pa * seg.section_at(x).second_moment_m4
+        })
+        .collect()
+}
+
+/// ∫E₀Iφᵢ″φⱼ″ into K.
+pub(crate) fn add_elastic(ctx: &TermContext, ei0: &[f64], out: &mut Coefficients) {
+    let b = ctx.sampled;
+    out.add(
+        Target::Stiffness,
+        Factor::One,
+        0,
+        ctx.integral(&b.curvature, ei0, &b.curvature),
+    );
+}
+
+/// α_E ψₛ(x_p) at each quadrature point p, per shape, with its bounds: what the E > 0 check
+/// reads.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Softening {
+    pub per_shape: Vec<Vec<f64>>,
+    /// minₚ of each shape's values and 0 (≤ 0).
+    pub min: Vec<f64>,
+    /// maxₚ of each shape's values and 0 (≥ 0).
+    pub max: Vec<f64>,
+}
+
+/// One coefficient per temperature shape (when `thermal` is on), and the softening of each.
+pub(crate) fn add_shapes(
+    thermal: bool,
+    vehicle: &Vehicle,
+    profiles: &[TemperatureProfile],
+    points: &[f64],
+    ei0: &[f64],
+    ctx: &TermContext,
+    out: &mut Coefficients,
+) -> Softening {
+    let l = vehicle.length_m();
+    let b = ctx.sampled;
+    let mut softening = Softening::default();
+    for (s, profile) in profiles.iter().enumerate() {
+        let alpha_dt: Vec<f64> = points
+            .iter()
+            .map(|&x| {
+                let seg = &vehicle.segments[vehicle.segment_index_at(x)];
+                seg.material.thermoelastic_coefficient_1_k * profile.delta_t_k(x / l)
+            })
+            .collect();
+        if thermal {
+            let f: Vec<f64> = alpha_dt.iter().zip(ei0).map(|(a, e)| a * e).collect();
+            out.add(
+                Target::Stiffness,
+                Factor::ThermalWeight(s),
+                0,
+                ctx.integral(&b.curvature, &f, &b.curvature),
+            );
+        }
+        softening
+            .min
+            .push(alpha_dt.iter().copied().fold(0.0, f64::min));
+        softening
+            .max
+            .push(alpha_dt.iter().copied().fold(0.0, f64::max));
+        softening.per_shape.push(alpha_dt);
+    }
+    softening
+}
