@@ -116,6 +116,7 @@ impl Frozen {
             accel_m_s2: 0.0,
             fuel_kg_m: self.fuel_kg_m.clone(),
             thermal_weights: Vec::new(),
+            ..Default::default()
         };
         analyze(
             &self.model.assemble(&load),

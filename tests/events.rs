@@ -185,6 +185,7 @@ impl Boost {
                 FUEL0
             }],
             thermal_weights: self.weights(t),
+            ..Default::default()
         }
     }
 }

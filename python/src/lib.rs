@@ -337,6 +337,8 @@ impl Model {
             accel_m_s2: check("accel_m_s2", accel_m_s2, -1e5, 1e5)?,
             fuel_kg_m: fuel,
             thermal_weights,
+            mach: speed / sound,
+            altitude_m: 0.0,
         })
     }
 }

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use structure::reference::PAPER_SPEED_OF_SOUND_M_S;
 use structure::simulation::MAX_MODES;
 use structure::{
-    Aerodynamics, BasisKind, LoadState, ModelConfig, StructuralModel, ThrustModel, Vehicle,
+    Aerodynamics, BasisKind, LoadState, ModelConfig, Preset, StructuralModel, ThrustModel, Vehicle,
 };
 use trajectory::us76::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
 
@@ -32,6 +32,10 @@ pub struct StateArgs {
     /// Geometric altitude (m): the free stream's density (US76) for `--aerodynamics`.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     altitude_m: f64,
+    /// The term switches' starting point (overrides the scenario's): `body-frame` switches the
+    /// transport terms off.
+    #[arg(long, value_enum)]
+    preset: Option<PresetArg>,
     /// The thrust's operator (overrides the scenario's).
     #[arg(long, value_enum)]
     thrust: Option<ThrustArg>,
@@ -57,6 +61,13 @@ pub struct StateArgs {
 enum BasisArg {
     Paper,
     WithRigidModes,
+}
+
+/// CLI names of the presets.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum PresetArg {
+    Paper,
+    BodyFrame,
 }
 
 /// CLI names of the thrust operators.
@@ -238,6 +249,12 @@ impl StateArgs {
             config.basis = match basis {
                 BasisArg::Paper => BasisKind::Paper,
                 BasisArg::WithRigidModes => BasisKind::WithRigidModes,
+            };
+        }
+        if let Some(preset) = self.preset {
+            config.preset = match preset {
+                PresetArg::Paper => Preset::Paper,
+                PresetArg::BodyFrame => Preset::BodyFrame,
             };
         }
         if let Some(thrust) = self.thrust {

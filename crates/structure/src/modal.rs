@@ -100,19 +100,32 @@ impl FrozenModes {
     }
 
     /// Some eigenvalue of M⁻¹K, of an elastic or a rigid mode, is real and ≤ 0 without being a
-    /// rigid-body zero (|μ| ≤ 1e-8·maxⱼ|μⱼ|, where round-off leaves the zeros of the rigid
-    /// translation and of a pitch no load acts on): a rigid pitch a dead thrust or the air
-    /// turns unstable counts. [`is_divergent`](Self::is_divergent) counts elastic modes only.
+    /// rigid-body zero: a rigid pitch a dead thrust or the air turns unstable counts;
+    /// [`is_divergent`](Self::is_divergent) counts elastic modes only.
+    ///
+    /// The rigid-body zeros: a rigid eigenvalue with |μ| ≤ 1e-12·maxⱼ|μⱼ| (the translation no
+    /// load acts on comes out of the eigen-solve at round-off), and a rigid pair with
+    /// |μ₁ + μ₂| ≤ 1e-12·maxⱼ|μⱼ|: a follower thrust couples pitch to translation in a Jordan
+    /// block of the double zero, which round-off splits into ±δ, δ ≈ √(ε·max|μ|·T/I).
     pub fn diverges_counting_rigid(&self) -> bool {
         let scale = self
             .undamped
             .iter()
             .map(|u| u.eigenvalue.norm())
             .fold(0.0, f64::max);
+        let zero = RIGID_ZERO * scale;
+        let rigid: Vec<C64> = self
+            .undamped
+            .iter()
+            .filter(|u| u.kind == ModeKind::Rigid)
+            .map(|u| u.eigenvalue)
+            .collect();
+        let jordan_pair = rigid.len() == 2 && (rigid[0] + rigid[1]).norm() <= zero;
         self.undamped.iter().any(|u| {
             let real = u.eigenvalue.im.abs() <= 1e-9 * u.eigenvalue.norm().max(1.0);
-            let zero = u.kind == ModeKind::Rigid && u.eigenvalue.norm() <= RIGID_ZERO * scale;
-            real && u.eigenvalue.re <= 0.0 && !zero
+            let rigid_zero =
+                u.kind == ModeKind::Rigid && (jordan_pair || u.eigenvalue.norm() <= zero);
+            real && u.eigenvalue.re <= 0.0 && !rigid_zero
         })
     }
 
@@ -138,10 +151,9 @@ impl FrozenModes {
     }
 }
 
-/// Largest |μ| of a rigid-body zero of M⁻¹K, relative to the largest |μ|: the zero of a rigid
-/// function no load acts on comes out of the eigen-solve at round-off, and a Jordan pair (the
-/// pitch a follower thrust couples to the translation) splits to about √(ε·max|μ|).
-const RIGID_ZERO: f64 = 1e-8;
+/// Largest |μ| of a rigid-body zero of M⁻¹K (or |μ₁ + μ₂| of a split Jordan pair), relative to
+/// the largest |μ|: 10⁴ times the eigen-solve's round-off ε·max|μ|.
+const RIGID_ZERO: f64 = 1e-12;
 
 /// Relative size of the eigen-solve's round-off in σ and Im μ.
 const GROWTH_ROUND_OFF: f64 = 1e-9;

@@ -14,7 +14,7 @@ pub enum Preset {
     BodyFrame,
 }
 
-/// Which operator the axial force of the thrust gives K (docs/model.md §3.4).
+/// Which operator the axial force of the thrust gives K (docs/model.md §3.8).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ThrustModel {
@@ -28,7 +28,7 @@ pub enum ThrustModel {
     Dead,
 }
 
-/// Which aerodynamic load acts on the faces (docs/model.md §3.6).
+/// Which aerodynamic load acts on the faces (docs/model.md §3.9).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Aerodynamics {

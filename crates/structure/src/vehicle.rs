@@ -120,7 +120,7 @@ pub struct SectionProperties {
     /// Second moment of area I (m⁴).
     pub second_moment_m4: f64,
     /// Width b across the bending plane (m): the outer diameter, side or width; the span of
-    /// the two faces that carry an aerodynamic pressure (docs/model.md §3.6).
+    /// the two faces that carry an aerodynamic pressure (docs/model.md §3.9).
     pub width_m: f64,
 }
 

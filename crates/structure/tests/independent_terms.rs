@@ -268,6 +268,7 @@ fn x51a_state(speed_m_s: f64, accel_m_s2: f64, fuel_kg_m: f64) -> LoadState {
         accel_m_s2,
         fuel_kg_m: vec![fuel_kg_m],
         thermal_weights: vec![],
+        ..Default::default()
     }
 }
 
@@ -633,6 +634,7 @@ fn thermal_stiffness_from_a_station_table_matches_an_independent_integral() {
                 accel_m_s2: 0.0,
                 fuel_kg_m: vec![FULL_FUEL_KG_M],
                 thermal_weights: vec![w],
+                ..Default::default()
             })
             .stiffness
     };
@@ -676,6 +678,7 @@ fn thermal_stiffness_from_the_reconstruction_formula_matches_an_independent_inte
             accel_m_s2: 0.0,
             fuel_kg_m: vec![FULL_FUEL_KG_M],
             thermal_weights: vec![w],
+            ..Default::default()
         };
         m.assemble(&state(1.0)).stiffness - m.assemble(&state(0.0)).stiffness
     };

@@ -127,6 +127,7 @@ fn affine_assembly_equals_direct_assembly() {
                 accel_m_s2: 400.0 * uniform() - 100.0,
                 fuel_kg_m: vec![PAPER_FUEL_KG_M * uniform()],
                 thermal_weights: vec![uniform(), uniform()],
+                ..Default::default()
             };
             let (a, d) = (model.assemble(&load), model.assemble_direct(&load));
             for (x, y, name) in [
@@ -720,8 +721,8 @@ fn small_eigen_solver_agrees_with_faer_along_the_flight() {
     }
 }
 
-/// Defect guarded: the seam where the flight reaches the structure — v, v̇, the fuel and the
-/// thermal weights of a flight state must all arrive in the load state (a dropped field would
+/// Defect guarded: the seam where the flight reaches the structure — v, v̇, the fuel, the
+/// thermal weights, Mach and altitude of a flight state must all arrive in the load state (a dropped field would
 /// freeze that input at zero for the whole run).
 #[test]
 fn load_state_carries_every_input_of_the_flight_state() {
@@ -745,6 +746,9 @@ fn load_state_carries_every_input_of_the_flight_state() {
             accel_m_s2: 37.5,
             fuel_kg_m: vec![180.25, 7.0],
             thermal_weights: vec![0.25, 0.75],
+            mach: 2.4,
+            altitude_m: 1200.0,
+            ..Default::default()
         }
     );
 }

@@ -165,6 +165,7 @@ pub fn check_vehicle(root: &Path, text: &str) -> bool {
                 accel_m_s2,
                 fuel_kg_m: fuel.clone(),
                 thermal_weights: Vec::new(),
+                ..Default::default()
             };
             assemble_and_analyze(
                 &model,
@@ -208,6 +209,7 @@ pub fn check_thermal_csv(root: &Path, text: &str) -> bool {
             accel_m_s2: 0.0,
             fuel_kg_m: vehicle.initial_fuel_kg_m(),
             thermal_weights: weights.to_vec(),
+            ..Default::default()
         };
         assemble_and_analyze(&model, &load, "x51a heated by the table");
     }

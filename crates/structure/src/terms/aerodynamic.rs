@@ -1,9 +1,9 @@
-//! First-order piston theory on the two faces of each section (docs/model.md §3.6).
+//! First-order piston theory on the two faces of each section (docs/model.md §3.9).
 //!
 //! The vehicle flies toward +x; the air meets a face at the local inclination w′ − ẇ/V
-//! (surface slope, and the lateral velocity against the wind). Each face carries
-//! p = p∞ ± (2q/β)(w′ − ẇ/V), q = ½ρ∞V², β = √(M² − 1), so the two faces of width b(x) give the
-//! lateral load f = (4qb/β)(w′ − ẇ/V). Its virtual work ∫φᵢ f puts on the left-hand side
+//! (surface slope, and the lateral velocity against the wind). The lower face carries
+//! p = p∞ + (2q/β)(w′ − ẇ/V), the upper p∞ − (2q/β)(w′ − ẇ/V) (q = ½ρ∞V², β = √(M² − 1)), so the
+//! two faces of width b(x) give the lateral load f = (4qb/β)(w′ − ẇ/V). Its virtual work ∫φᵢ f puts on the left-hand side
 //!
 //! K += (q/β) · (−4∫bφᵢφⱼ′) (non-symmetric: flutter by coalescence),
 //! C += (q/(βV)) · 4∫bφᵢφⱼ (symmetric, positive: aerodynamic damping).
@@ -50,7 +50,7 @@ pub fn dynamic_pressure_pa(density_kg_m3: f64, speed_m_s: f64) -> f64 {
     0.5 * density_kg_m3 * speed_m_s * speed_m_s
 }
 
-/// b(x) at each quadrature point: the section's width (docs/model.md §3.6).
+/// b(x) at each quadrature point: the section's width (docs/model.md §3.9).
 pub(crate) fn widths(vehicle: &Vehicle, points: &[f64]) -> Vec<f64> {
     points
         .iter()

@@ -21,7 +21,7 @@
 //! bits: the elastic K first, then per density component its inertia, transport and thrust
 //! terms, then the thermal shapes, then the loads that act on the surface.
 
-pub(crate) mod aerodynamic;
+pub mod aerodynamic;
 pub(crate) mod thermal;
 pub(crate) mod thrust;
 pub(crate) mod transport;

@@ -1,4 +1,4 @@
-//! The axial force of the thrust (docs/model.md §3.4), per unit v̇ and per density component.
+//! The axial force of the thrust (docs/model.md §3.8), per unit v̇ and per density component.
 //!
 //! The section at x accelerates the mass ahead of it: N(x) = −v̇R(x), R(x) = ∫ₓˡρ (compression
 //! < 0), and the thrust at the aft end is T = v̇R(0). The operators, all in K:

@@ -1,4 +1,4 @@
-//! The transport terms of the paper (Eqs 10–12, docs/model.md §3.2–3.3): material carried at
+//! The transport terms of the paper (Eqs 10–12, docs/model.md §3.3–3.4): material carried at
 //! speed v through the fixed span.
 //!
 //! - Coriolis: C += v·∫2ρφᵢφⱼ′;
