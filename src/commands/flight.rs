@@ -1,4 +1,5 @@
-//! `hyperbeam flight`: a scenario's flight-state table (t, v, Mach, fuel, temperatures).
+//! `hyperbeam flight`: a scenario's flight-state table (t, v, Mach, fuel, temperatures, and the
+//! loads' scalars: thrust, dynamic pressure, q/β).
 
 use super::output;
 use super::state::check_finite;
@@ -74,6 +75,8 @@ impl FlightArgs {
             times.push(t_end);
         }
         let mut integrator = flight.integrator();
+        // The thrust needs the vehicle's mass only: one mode is enough.
+        let model = scenario.model(Some(1));
         let regions = flight.region_names().to_vec();
         let mut rows = Vec::with_capacity(times.len());
         let mut heating = Vec::with_capacity(times.len());
@@ -86,15 +89,16 @@ impl FlightArgs {
             let t_min = temps.iter().copied().fold(f64::INFINITY, f64::min);
             let t_max = temps.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let t_mean = temps.iter().sum::<f64>() / temps.len() as f64;
-            rows.push((s, t_min, t_mean, t_max));
+            let loads = model.load_scalars(&structure::LoadState::from_flight(&s));
+            rows.push((s, t_min, t_mean, t_max, loads));
         }
         let mut stdout = output::stdout();
         if args.json {
             let out: Vec<_> = rows
             .iter()
             .zip(&heating)
-            .map(|((s, lo, mean, hi), heating)| {
-                let mut row = json!({"state": s, "temperature_min_k": lo, "temperature_mean_k": mean, "temperature_max_k": hi});
+            .map(|((s, lo, mean, hi, loads), heating)| {
+                let mut row = json!({"state": s, "temperature_min_k": lo, "temperature_mean_k": mean, "temperature_max_k": hi, "loads": loads});
                 if flight.is_aerothermal() {
                     row["heating"] = json!(heating);
                 }
@@ -116,21 +120,25 @@ impl FlightArgs {
                 .unwrap_or_default();
             writeln!(
                 stdout,
-                "t_s,speed_m_s,mach,accel_m_s2,altitude_m,{},temperature_min_k,temperature_mean_k,temperature_max_k{}",
+                "t_s,speed_m_s,mach,accel_m_s2,altitude_m,{},temperature_min_k,temperature_mean_k,temperature_max_k,thrust_n,dynamic_pressure_pa,q_over_beta_pa{}",
                 fuel.join(","),
                 stations.iter().map(|c| format!(",{c}")).collect::<String>()
             )?;
-            for ((s, lo, mean, hi), heating) in rows.iter().zip(&heating) {
+            for ((s, lo, mean, hi, loads), heating) in rows.iter().zip(&heating) {
                 let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| f.to_string()).collect();
+                let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
                 writeln!(
                     stdout,
-                    "{},{},{},{},{},{},{lo},{mean},{hi}{}",
+                    "{},{},{},{},{},{},{lo},{mean},{hi},{},{},{}{}",
                     s.t_s,
                     s.speed_m_s,
                     s.mach,
                     s.accel_m_s2,
                     s.altitude_m,
                     fuel.join(","),
+                    loads.thrust_n,
+                    cell(loads.dynamic_pressure_pa),
+                    cell(loads.q_over_beta_pa),
                     heating_cells(heating)
                 )?;
             }
@@ -147,7 +155,7 @@ impl FlightArgs {
                 fuel.join(" "),
                 "T min/mean/max K"
             )?;
-            for (s, lo, mean, hi) in &rows {
+            for (s, lo, mean, hi, _) in &rows {
                 let fuel: Vec<String> = s.fuel_kg_m.iter().map(|f| format!("{f:.2}")).collect();
                 writeln!(
                     stdout,

@@ -201,6 +201,7 @@ impl Flight {
                     growth_rate_1_s: 0.75 / 1.1,
                     worst_case_log_growth: Some(0.8 * t_s),
                     temperature_k: &scratch.temperature_k,
+                    loads: Default::default(),
                 })
                 .expect("response");
         }

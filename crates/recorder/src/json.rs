@@ -279,6 +279,10 @@ pub(crate) fn flight_state(out: &mut Vec<u8>, m: &FlightStateMsg<'_>) {
     value(out, &m.temperature_max_k);
     raw(out, ",\"thermal_weights\":");
     f64s(out, m.thermal_weights);
+    raw(out, ",\"thrust_n\":");
+    value(out, &m.thrust_n);
+    raw(out, ",\"dynamic_pressure_pa\":");
+    value(out, &m.dynamic_pressure_pa);
     out.push(b'}');
 }
 
@@ -505,6 +509,8 @@ mod tests {
                 temperature_mean_k: F64S[n + 8],
                 temperature_max_k: F64S[n + 9],
                 thermal_weights: values,
+                thrust_n: F64S[n + 10],
+                dynamic_pressure_pa: (n % 2 == 1).then_some(F64S[n + 1]),
             };
             let mut ours = Vec::new();
             flight_state(&mut ours, &state);

@@ -408,6 +408,8 @@ impl McapRecorder {
                     temperature_mean_k: stats.mean_k,
                     temperature_max_k: stats.max_k,
                     thermal_weights: &flight.thermal_weights,
+                    thrust_n: sample.loads.thrust_n,
+                    dynamic_pressure_pa: sample.loads.dynamic_pressure_pa,
                 };
                 json::flight_state(out, &state);
                 Ok(())

@@ -68,6 +68,8 @@ pub(crate) struct FlightStateMsg<'a> {
     pub(crate) temperature_mean_k: f64,
     pub(crate) temperature_max_k: f64,
     pub(crate) thermal_weights: &'a [f64],
+    pub(crate) thrust_n: f64,
+    pub(crate) dynamic_pressure_pa: Option<f64>,
 }
 
 #[derive(Serialize)]

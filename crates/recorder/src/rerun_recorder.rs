@@ -67,7 +67,7 @@ pub const ENTITY_Q: &str = "/response/q";
 pub const ENTITY_Q_DOT: &str = "/response/q_dot";
 
 /// Scalar entities of the flight state, in the order they are batched.
-pub const FLIGHT_SCALARS: [&str; 8] = [
+pub const FLIGHT_SCALARS: [&str; 10] = [
     "/flight/speed_m_s",
     "/flight/accel_m_s2",
     "/flight/mach",
@@ -76,6 +76,8 @@ pub const FLIGHT_SCALARS: [&str; 8] = [
     "/flight/temperature_k/min",
     "/flight/temperature_k/mean",
     "/flight/temperature_k/max",
+    "/flight/thrust_n",
+    "/flight/dynamic_pressure_pa",
 ];
 
 /// Per-mode scalar names: entity `/modes/<mode>/<name>`.
@@ -556,6 +558,8 @@ impl RerunRecorder {
                     t_min,
                     t_mean,
                     t_max,
+                    sample.loads.thrust_n,
+                    sample.loads.dynamic_pressure_pa.unwrap_or(f64::NAN),
                 ]
                 .into_iter()
                 .chain(fuel),

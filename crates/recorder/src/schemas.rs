@@ -11,6 +11,10 @@ fn number(description: &str) -> Value {
     json!({ "type": "number", "description": description })
 }
 
+fn nullable_number(description: &str) -> Value {
+    json!({ "type": ["number", "null"], "description": description })
+}
+
 fn integer(description: &str) -> Value {
     json!({ "type": "integer", "minimum": 0, "description": description })
 }
@@ -141,6 +145,16 @@ pub(crate) fn flight_state(fuel_regions: &[String]) -> Value {
             (
                 "thermal_weights",
                 numbers("Thermal station weights after the lag"),
+            ),
+            (
+                "thrust_n",
+                number("Thrust T = dv/dt times the whole mass (N)"),
+            ),
+            (
+                "dynamic_pressure_pa",
+                nullable_number(
+                    "Dynamic pressure q = rho v^2 / 2 (Pa), rho by US76 at the altitude; null outside 0-86 km",
+                ),
             ),
         ],
     )

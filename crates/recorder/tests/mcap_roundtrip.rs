@@ -120,6 +120,16 @@ fn round_trip_numbers_counts_schemas_attachments() -> Result<()> {
                 let t_s = value["t_s"].as_f64().context("t_s")?;
                 let want = common::flight_state(t_s, flight.fuel_regions.len());
                 assert!(close(value["mach"].as_f64().context("mach")?, want.mach));
+                let loads = common::loads(t_s);
+                assert!(close(
+                    value["thrust_n"].as_f64().context("thrust_n")?,
+                    loads.thrust_n
+                ));
+                assert_eq!(
+                    value["dynamic_pressure_pa"].as_f64(),
+                    loads.dynamic_pressure_pa,
+                    "q at t = {t_s}"
+                );
                 for (region, fuel) in flight.fuel_regions.iter().zip(&want.fuel_kg_m) {
                     assert!(close(
                         value["fuel_kg_m"][region].as_f64().context("fuel")?,
@@ -378,6 +388,7 @@ fn samples_outside_start_finish_are_errors_and_finish_alone_is_a_valid_file() ->
         growth_rate_1_s: 0.0,
         worst_case_log_growth: None,
         temperature_k: &[],
+        loads: Default::default(),
     };
     let err = mcap
         .response(&sample)

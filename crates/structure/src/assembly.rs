@@ -26,8 +26,8 @@ use crate::quadrature::{Quadrature, gauss_legendre};
 use crate::terms::aerodynamic::{self, PistonFactors};
 use crate::terms::thermal::{self, Softening};
 use crate::terms::{
-    self, Coefficients, DensityField, FactorValues, Matrices, SampledBasis, TermContext, basis_row,
-    thrust, transport,
+    self, Coefficients, DensityField, FactorValues, LoadScalars, Matrices, SampledBasis,
+    TermContext, basis_row, thrust, transport,
 };
 use crate::vehicle::Vehicle;
 use nalgebra::DMatrix;
@@ -406,6 +406,19 @@ impl StructuralModel {
     /// Whether the model carries the piston-theory load (and so reads the load's altitude).
     pub fn has_aerodynamics(&self) -> bool {
         self.piston_theory
+    }
+
+    /// The thrust, the dynamic pressure and q/β at `load`.
+    pub fn load_scalars(&self, load: &LoadState) -> LoadScalars {
+        let density = trajectory::us76::at_geometric_altitude(load.altitude_m)
+            .ok()
+            .map(|a| a.density_kg_m3);
+        LoadScalars {
+            thrust_n: self.thrust_n(load),
+            dynamic_pressure_pa: density
+                .map(|rho| aerodynamic::dynamic_pressure_pa(rho, load.speed_m_s)),
+            q_over_beta_pa: density.map(|_| PistonFactors::at(load).q_over_beta_pa),
+        }
     }
 
     /// The thrust T = v̇·∫₀ˡρ (N) at `load`: what accelerates the whole vehicle.

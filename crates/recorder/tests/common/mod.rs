@@ -31,6 +31,16 @@ pub const ACCEL_M_S2: f64 = 200.0;
 /// Growth rate of g (1/s).
 pub const GROWTH_1_S: f64 = 0.75;
 
+/// The loads' scalars at t: thrust and dynamic pressure varying with t (so a sample written
+/// with another's values shows), q absent after 1 s (null in the MCAP file).
+pub fn loads(t_s: f64) -> structure::terms::LoadScalars {
+    structure::terms::LoadScalars {
+        thrust_n: 2.0e5 + 1.0e3 * t_s,
+        dynamic_pressure_pa: (t_s < 1.0).then_some(5.0e4 * (1.0 + t_s)),
+        q_over_beta_pa: None,
+    }
+}
+
 pub const SCENARIO_TOML: &str = "# synthetic test flight\nname = \"synthetic\"\n\n[flight]\naccel_m_s2 = 200.0\nt_end_s = 2.0\n";
 
 /// The flight's fixed parts.
@@ -223,6 +233,7 @@ pub fn drive(observer: &mut dyn FlightObserver, flight: &Synthetic) -> Result<()
             growth_rate_1_s: GROWTH_1_S,
             worst_case_log_growth: Some(worst_case_log_growth(t_s)),
             temperature_k: &temperature,
+            loads: loads(t_s),
         })?;
         if index % per_tracking == 0 {
             let tracking_index = index / per_tracking;

@@ -10,7 +10,7 @@ use trajectory::{FlightIntegrator, FlightState};
 /// Everything that turns a time into a state matrix: the flight, the model, the scaling Ω₀ and
 /// the buffers of the assembly.
 pub(super) struct Dynamics<'a> {
-    model: &'a StructuralModel,
+    pub(super) model: &'a StructuralModel,
     /// The flight state over time (dense output, forgotten behind the loop).
     pub(super) trajectory: FlightIntegrator,
     /// Ω₀ (rad/s), the scale of the displacement half of z.

@@ -61,6 +61,8 @@ pub struct ResponseSample<'a> {
     pub worst_case_log_growth: Option<f64>,
     /// Temperature T(x) (K) at [`RunContext::temperature_x_m`].
     pub temperature_k: &'a [f64],
+    /// Thrust, dynamic pressure and q/β at t.
+    pub loads: crate::terms::LoadScalars,
 }
 
 /// The frozen-time modes at one tracking instant.

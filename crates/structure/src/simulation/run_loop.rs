@@ -122,6 +122,10 @@ impl RunLoop<'_> {
                 growth_rate_1_s: growth_rate,
                 worst_case_log_growth,
                 temperature_k: &temperature,
+                loads: self
+                    .dynamics
+                    .model
+                    .load_scalars(&crate::LoadState::from_flight(&f)),
             })
             .map_err(observer_error(t_k))?;
         PeakWallTemperature::update(&mut summary.peak_wall_temperature, &f);

@@ -67,6 +67,18 @@ impl LoadState {
     }
 }
 
+/// The loads at one instant in the units users read them (recordings, the flight table).
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize)]
+pub struct LoadScalars {
+    /// T = v̇·∫₀ˡρ (N): what accelerates the whole vehicle.
+    pub thrust_n: f64,
+    /// q = ½ρ∞V² (Pa), ρ∞ from US76 at the altitude; None outside its range (0–86 km).
+    pub dynamic_pressure_pa: Option<f64>,
+    /// q/β (Pa), piston theory's stiffness factor; 0 below its Mach (whether the model carries
+    /// the term or not).
+    pub q_over_beta_pa: Option<f64>,
+}
+
 /// Which matrix a coefficient adds to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Target {
