@@ -217,9 +217,9 @@ fn bad_load_models_in_a_scenario_exit_2_naming_the_key() {
     }
 }
 
-/// K(1,1) of `modes` at the boost's state at `t_s` (v = 200 t, full fuel, 20 km), with `extra`
+/// `modes --json` at the boost's state at `t_s` (v = 200 t, full fuel, 20 km), with `extra`
 /// options.
-fn k11_at(t_s: f64, sound_m_s: f64, extra: &[&str]) -> f64 {
+fn modes_at(t_s: f64, sound_m_s: f64, extra: &[&str]) -> Value {
     let speed = (200.0 * t_s).to_string();
     let sound = sound_m_s.to_string();
     let mut args = vec![
@@ -235,18 +235,31 @@ fn k11_at(t_s: f64, sound_m_s: f64, extra: &[&str]) -> f64 {
         "--json",
     ];
     args.extend_from_slice(extra);
-    json(&args)["k_diagonal"][0].as_f64().expect("K(1,1)")
+    json(&args)
+}
+
+fn k11_at(t_s: f64, sound_m_s: f64, extra: &[&str]) -> f64 {
+    modes_at(t_s, sound_m_s, extra)["k_diagonal"][0]
+        .as_f64()
+        .expect("K(1,1)")
+}
+
+fn divergent_at(t_s: f64, sound_m_s: f64, extra: &[&str]) -> bool {
+    modes_at(t_s, sound_m_s, extra)["divergent"]
+        .as_bool()
+        .expect("divergent")
 }
 
 /// Defect guarded: the new terms lost between the scenario and the time loop. A boost at 20 km
-/// under follower thrust and piston theory: the run's first tracking instant with K(1,1) ≤ 0 must
-/// be where `modes` with the same model finds K(1,1) crossing zero (≤ 0 there, > 0 one tracking
-/// step of 1 ms before); `modes` without the loads gives another K(1,1) there, so the check can
-/// fail.
+/// under follower thrust and piston theory: the run's frozen modes at t = 5 s (its MCAP `/modes`)
+/// must be those `modes` finds for the same model at that state (v = 1000 m/s, full fuel), f₁
+/// and σ₁ (σ carries piston theory's damping, f its stiffness and the thrust's); `modes` without
+/// piston theory, or with the paper's thrust, differs there, so the check can fail. The
+/// recorded thrust is v̇ times the whole mass.
 #[test]
 fn a_run_carries_the_thrust_operator_and_piston_theory() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let body = "[vehicle]\nfile = \"@ROOT@/assets/vehicles/x51a.toml\"\n[flight]\naccel_m_s2 = 200.0\naltitude_m = 20000.0\nspeed_of_sound = \"us76\"\nend = { duration_s = 9.5 }\n[model]\nthrust = \"follower\"\naerodynamics = \"piston_theory\"\n[analysis]\nmodes = 4\n";
+    let body = "[vehicle]\nfile = \"@ROOT@/assets/vehicles/x51a.toml\"\n[flight]\naccel_m_s2 = 200.0\naltitude_m = 20000.0\nspeed_of_sound = \"us76\"\nend = { duration_s = 5.0 }\n[model]\nthrust = \"follower\"\naerodynamics = \"piston_theory\"\n[analysis]\nmodes = 4\n";
     let path = common::scenario_file(dir.path(), "loaded", body);
     let out_dir = dir.path().join("out");
     let out = hyperbeam(&[
@@ -255,41 +268,94 @@ fn a_run_carries_the_thrust_operator_and_piston_theory() {
         "--out",
         out_dir.to_str().expect("dir"),
         "--no-rrd",
-        "--no-mcap",
     ]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let summary: Value =
-        serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).expect("summary"))
-            .expect("JSON");
-    assert_eq!(summary["status"], "completed");
-    let t = summary["stiffness_critical"]["time_s"]
-        .as_f64()
-        .expect("K(1,1) <= 0 within the run");
-    let flight = json(&[
-        "flight",
-        path.to_str().expect("path"),
-        "--json",
-        "--every-s",
-        "100",
-    ]);
-    let sound = flight["rows"][0]["state"]["speed_of_sound_m_s"]
-        .as_f64()
-        .expect("a(20 km)");
-    let scenario = path.to_str().expect("path");
-    let loaded = ["--scenario", scenario];
-    assert!(
-        k11_at(t, sound, &loaded) <= 0.0,
-        "K(1,1) at t = {t} by `modes`"
+    let bytes = std::fs::read(out_dir.join("flight.mcap")).expect("mcap");
+    let (mut modes, mut state) = (None, None);
+    for message in mcap::MessageStream::new(&bytes).expect("mcap") {
+        let message = message.expect("message");
+        let value: Value = serde_json::from_slice(&message.data).expect("JSON");
+        if value["t_s"].as_f64() != Some(5.0) {
+            continue;
+        }
+        match message.channel.topic.as_str() {
+            "/modes" => modes = Some(value),
+            "/flight/state" => state = Some(value),
+            _ => {}
+        }
+    }
+    let (modes, state) = (
+        modes.expect("/modes at 5 s"),
+        state.expect("/flight/state at 5 s"),
     );
-    assert!(k11_at(t - 1e-3, sound, &loaded) > 0.0, "K(1,1) 1 ms before");
-    let plain = k11_at(t, sound, &["--modes", "4"]);
-    let with = k11_at(t, sound, &loaded);
+    let speed = state["speed_m_s"].as_f64().expect("v");
+    let sound = state["speed_of_sound_m_s"].as_f64().expect("a");
+    let thrust = state["thrust_n"].as_f64().expect("thrust");
+    let q = state["dynamic_pressure_pa"].as_f64().expect("q");
+    let scenario = path.to_str().expect("path");
+    let at = |extra: &[&str]| {
+        let (v, a) = (speed.to_string(), sound.to_string());
+        let mut args = vec![
+            "modes",
+            "--scenario",
+            scenario,
+            "--speed-m-s",
+            &v,
+            "--speed-of-sound-m-s",
+            &a,
+            "--accel-m-s2",
+            "200",
+            "--altitude-m",
+            "20000",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let v = json(&args);
+        let mode = &v["modes"][0];
+        (
+            mode["frequency_hz"].as_f64().expect("f"),
+            mode["growth_rate_1_s"].as_f64().expect("σ"),
+        )
+    };
+    let recorded = (
+        modes["modes"][0]["frequency_hz"].as_f64().expect("f"),
+        modes["modes"][0]["growth_rate_1_s"].as_f64().expect("σ"),
+    );
+    // The run's modes come from its refined eigenbasis, a fresh solve from `modes`: they agree
+    // to about 1e-9 (seen: 1.3e-10 in f, 1.1e-9 in σ); 1e-7 leaves room for round-off.
+    let close = |a: (f64, f64), b: (f64, f64)| {
+        (a.0 - b.0).abs() <= 1e-7 * a.0.abs() && (a.1 - b.1).abs() <= 1e-7 * a.1.abs().max(1e-3)
+    };
     assert!(
-        (plain - with).abs() > 1e-6 * plain.abs(),
-        "the loads change K(1,1): {plain} vs {with}"
+        close(recorded, at(&[])),
+        "run {recorded:?} vs modes {:?}",
+        at(&[])
+    );
+    assert!(
+        !close(recorded, at(&["--aerodynamics", "none"])),
+        "piston theory changes mode 1"
+    );
+    assert!(
+        !close(recorded, at(&["--thrust", "paper"])),
+        "the thrust operator changes mode 1"
+    );
+    // T = v̇·(structure + fuel). The structure, 600 kg/m³ × A over the segments of
+    // docs/model.md §7: a 2 m × 0.180956 m² (tube 0.8/0.64), b 1.5 m × 0.165478 (the mean of
+    // a's and c's, A linear), c 2.5 m × 0.15 (square 0.8/0.7), d 2 m × 0.1792 (the mean of the
+    // box's 0.2304 and 0.128, A linear in h): 806.12 kg; the fuel 250.8 kg/m × 3.5 m.
+    // q = ½ρV² with US76's 0.088910 kg/m³ at 20 km (Table I).
+    let structure = 600.0 * (2.0 * 0.180956 + 1.5 * 0.165478 + 2.5 * 0.15 + 2.0 * 0.1792);
+    let expected = 200.0 * (structure + 250.8 * 3.5);
+    assert!(
+        (thrust / expected - 1.0).abs() < 1e-5,
+        "T = {thrust}, {expected}"
+    );
+    assert!(
+        (q / (0.5 * 0.088910 * speed * speed) - 1.0).abs() < 1e-4,
+        "q = {q}"
     );
 }
