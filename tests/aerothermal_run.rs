@@ -162,9 +162,9 @@ fn the_flight_table_carries_every_station_and_side() {
     ] {
         assert!(header.contains(&column), "{column} in {header:?}");
     }
-    // 8 stations × 2 sides × 3 quantities after t, v, Mach, v̇, h, one fuel region and the
-    // three temperatures.
-    assert_eq!(header.len(), 5 + 1 + 3 + 48);
+    // 8 stations × 2 sides × 3 quantities after t, v, Mach, v̇, h, one fuel region, the
+    // three temperatures and the three load scalars.
+    assert_eq!(header.len(), 5 + 1 + 3 + 3 + 48);
     let last: Vec<&str> = lines.last().expect("a row").split(',').collect();
     assert_eq!(last.len(), header.len());
     let nose = header

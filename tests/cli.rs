@@ -513,7 +513,10 @@ fn flight_csv_and_json_are_the_flight_states() {
             "fuel_ab_kg_m",
             "temperature_min_k",
             "temperature_mean_k",
-            "temperature_max_k"
+            "temperature_max_k",
+            "thrust_n",
+            "dynamic_pressure_pa",
+            "q_over_beta_pa"
         ]
     );
     assert_eq!(v["regions"], serde_json::json!(["ab"]));
@@ -566,6 +569,42 @@ fn flight_csv_and_json_are_the_flight_states() {
             (fuel - (250.8 - 8.4 * t)).abs() <= 1e-12 * 250.8,
             "row {i}: {fuel}"
         );
+        // The load scalars: T = v̇·(structure + fuel × 3.5 m), the structure 600 kg/m³ × A of
+        // docs/model.md §7 (806.12 kg: a 2 m × 0.180956 m², b 1.5 m × 0.165478, c 2.5 m × 0.15,
+        // d 2 m × 0.1792); q = ½ρ₀v² with US76's ρ₀ = P₀M₀/(R*T₀); q/β from Mach √2 on.
+        let structure = 600.0 * (2.0 * 0.180956 + 1.5 * 0.165478 + 2.5 * 0.15 + 2.0 * 0.1792);
+        let thrust = csv.f64(i, "thrust_n");
+        assert!(
+            (thrust / (200.0 * (structure + 3.5 * fuel)) - 1.0).abs() < 1e-5,
+            "row {i}: T {thrust}"
+        );
+        let q = csv.f64(i, "dynamic_pressure_pa");
+        let rho0 = 101_325.0 * 28.9644 / (8314.32 * 288.15);
+        assert!(
+            (q - 0.5 * rho0 * v_m_s * v_m_s).abs() <= 1e-12 * q.max(1.0),
+            "row {i}: q {q}"
+        );
+        let q_beta = csv.f64(i, "q_over_beta_pa");
+        let expected = if mach >= 2f64.sqrt() {
+            q / (mach * mach - 1.0).sqrt()
+        } else {
+            0.0
+        };
+        assert!(
+            (q_beta - expected).abs() <= 1e-12 * q.max(1.0),
+            "row {i}: q/β {q_beta}"
+        );
+        for (column, key) in [
+            ("thrust_n", "thrust_n"),
+            ("dynamic_pressure_pa", "dynamic_pressure_pa"),
+            ("q_over_beta_pa", "q_over_beta_pa"),
+        ] {
+            assert_eq!(
+                csv.f64(i, column),
+                num(&row["loads"][key], key),
+                "row {i} {column}"
+            );
+        }
         let (lo, mean, hi) = (
             csv.f64(i, "temperature_min_k"),
             csv.f64(i, "temperature_mean_k"),
