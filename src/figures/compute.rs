@@ -16,8 +16,10 @@ use structure::{LoadState, ModeKind, ModelSwitches, StructuralModel, analyze};
 
 mod boost;
 mod flight_heating;
+mod loads;
 pub use boost::{BoostRun, FrozenIntegralSample, GrowthSample, run_boost};
 pub use flight_heating::{FlightHeating, HeatingRun, flight_heating, read_measured};
+pub use loads::{LoadChecks, load_checks};
 
 /// The three frequencies and the growth rate of one tracked elastic mode.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -271,6 +273,8 @@ pub struct Results {
     pub boundary: Vec<BoundaryCheck>,
     /// The aerothermal model against measured flights (HIFiRE-5 first).
     pub flight_heating: Vec<FlightHeating>,
+    /// The thrust operators and piston theory on a uniform beam.
+    pub loads: LoadChecks,
 }
 
 fn file_name(path: &Path) -> String {
@@ -572,6 +576,9 @@ pub fn compute(dir: &Path, bar: &ProgressBar) -> Result<Results> {
         .collect::<Result<Vec<_>>>()?;
     bar.inc(1);
 
+    bar.set_message("loads: follower and dead thrust, piston theory");
+    let loads = load_checks()?;
+
     Ok(Results {
         modes: speed.model.basis().elastic_count(),
         sound_m_s: speed.sound_m_s,
@@ -593,6 +600,7 @@ pub fn compute(dir: &Path, bar: &ProgressBar) -> Result<Results> {
         divergence_gamma: checks.divergence_gamma,
         boundary: checks.boundary,
         flight_heating,
+        loads,
     })
 }
 

@@ -7,8 +7,8 @@ use super::format::{
     fmt_gamma, fmt_hz, fmt_instant, fmt_lambda, fmt_mach, fmt_opt_mach, fmt_rel, pct,
 };
 use super::paper::{
-    AGREEMENT_TOLERANCE_K, BLEVINS_LAMBDA_L, Change, LayerChoice, PAPER_CRITICAL_MACH,
-    PAPER_MASS_LOSS_RISE_HZ, SWEEP_STEP_MACH,
+    AGREEMENT_TOLERANCE_K, BEAL_FOLLOWER_FLUTTER, BLEVINS_LAMBDA_L, Change, LayerChoice,
+    PAPER_CRITICAL_MACH, PAPER_MASS_LOSS_RISE_HZ, PISTON_STRIP_FLUTTER_LAMBDA, SWEEP_STEP_MACH,
 };
 use std::fmt::Display;
 use trajectory::aerothermal::{BoundaryLayerState, HeatingRow};
@@ -26,6 +26,7 @@ pub fn validation_markdown(r: &Results, image_prefix: &str) -> String {
     heating(&mut page, r);
     boost(&mut page, r);
     closed_forms(&mut page, r);
+    loads(&mut page, r);
     properties(&mut page, r);
     for f in &r.flight_heating {
         flight_heating(&mut page, f);
@@ -459,6 +460,44 @@ fn closed_forms(page: &mut Page<'_>, r: &Results) {
          from above as modes are added. The boundary identity holds only with the point terms of ρₓ at the fuel edge \
          (x = 3.5 m) and at the section jump (x = 6 m).",
     );
+}
+
+/// The thrust operators and piston theory against Beal and the derived strip boundary.
+fn loads(page: &mut Page<'_>, r: &Results) {
+    let l = &r.loads;
+    page.heading(2, "Loads: follower and dead thrust, piston theory");
+    page.para(
+        "A uniform free-free beam (EI = ρA = l = 1, width 1, transport terms off), paper basis; the loads \
+         of docs/model.md §3.8–3.9. Each value is where two eigenvalues of M⁻¹K first form a complex pair \
+         (bisection to 1e-10).",
+    );
+    page.table_header(&[
+        "Modes",
+        "Follower thrust: T l²/EI at flutter",
+        "vs Beal 109.69",
+        "Piston theory: λ = 4qbl³/(βEI) at flutter",
+        "vs derived 636.5691",
+    ]);
+    for (b, s) in l.beal.iter().zip(&l.strip) {
+        page.table_row::<dyn Display>(&[
+            &b.modes,
+            &format_args!("{:.4}", b.value),
+            &fmt_rel((b.value - BEAL_FOLLOWER_FLUTTER) / BEAL_FOLLOWER_FLUTTER),
+            &format_args!("{:.4}", s.value),
+            &fmt_rel((s.value - PISTON_STRIP_FLUTTER_LAMBDA) / PISTON_STRIP_FLUTTER_LAMBDA),
+        ]);
+    }
+    page.blank();
+    page.para(format_args!(
+        "Beal's value (AIAA J. 3(3), 1965) is published to five digits; docs/derivations/beal_follower.py \
+         reproduces it as 109.68919 by two discretisations, and the Galerkin solution converges onto it from \
+         above. The strip's boundary is derived for this code (docs/derivations/piston_strip.py: Hermite \
+         finite elements and Chebyshev collocation agree to 7 digits). **Dead thrust** with the rigid-body \
+         functions at T l²/EI = 1e-3: the lowest eigenvalue of M⁻¹K is {:.6e} (the rigid pitch's Rayleigh \
+         quotient −6·T l²/EI = −6e-3), so the vehicle diverges in pitch: divergence {}.",
+        l.dead_pitch_eigenvalue,
+        if l.dead_diverges { "found" } else { "NOT found" }
+    ));
 }
 
 /// docs/model.md §9: what the reader of the numbers should keep in mind.

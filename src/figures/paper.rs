@@ -12,6 +12,16 @@ pub const PAPER_MASS_LOSS_RISE_HZ: f64 = 65.0;
 /// Frequency and Mode Shape* (1979), Table 8-1 (nine significant digits).
 pub const BLEVINS_LAMBDA_L: [f64; 5] = [4.73004074, 7.85320462, 10.9956078, 14.1371655, 17.2787597];
 
+/// Beal, "Dynamic stability of a flexible missile under constant and pulsating thrusts",
+/// AIAA J. 3(3), 1965: a uniform free-free beam under a follower thrust flutters at
+/// T l²/EI = 109.69 (modes 1 and 2 coalescing).
+pub const BEAL_FOLLOWER_FLUTTER: f64 = 109.69;
+/// The uniform free-free strip under first-order piston theory (stiffness only) flutters at
+/// λ = 4qbl³/(βEI) = 636.5691: docs/derivations/piston_strip.py, Hermite-cubic finite elements
+/// and Chebyshev collocation of y⁗ − λy′ = Ω²y agreeing to 7 digits (derived for this code,
+/// not published).
+pub const PISTON_STRIP_FLUTTER_LAMBDA: f64 = 636.5691;
+
 // ---------------------------------------------------------------------------------------------
 // Grids.
 
