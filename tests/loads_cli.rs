@@ -217,39 +217,6 @@ fn bad_load_models_in_a_scenario_exit_2_naming_the_key() {
     }
 }
 
-/// `modes --json` at the boost's state at `t_s` (v = 200 t, full fuel, 20 km), with `extra`
-/// options.
-fn modes_at(t_s: f64, sound_m_s: f64, extra: &[&str]) -> Value {
-    let speed = (200.0 * t_s).to_string();
-    let sound = sound_m_s.to_string();
-    let mut args = vec![
-        "modes",
-        "--speed-m-s",
-        &speed,
-        "--speed-of-sound-m-s",
-        &sound,
-        "--accel-m-s2",
-        "200",
-        "--altitude-m",
-        "20000",
-        "--json",
-    ];
-    args.extend_from_slice(extra);
-    json(&args)
-}
-
-fn k11_at(t_s: f64, sound_m_s: f64, extra: &[&str]) -> f64 {
-    modes_at(t_s, sound_m_s, extra)["k_diagonal"][0]
-        .as_f64()
-        .expect("K(1,1)")
-}
-
-fn divergent_at(t_s: f64, sound_m_s: f64, extra: &[&str]) -> bool {
-    modes_at(t_s, sound_m_s, extra)["divergent"]
-        .as_bool()
-        .expect("divergent")
-}
-
 /// Defect guarded: the new terms lost between the scenario and the time loop. A boost at 20 km
 /// under follower thrust and piston theory: the run's frozen modes at t = 5 s (its MCAP `/modes`)
 /// must be those `modes` finds for the same model at that state (v = 1000 m/s, full fuel), f₁
