@@ -729,6 +729,53 @@ fn record_full_writes_each_case_recordings_under_their_final_names() {
     }
 }
 
+/// Defect guarded: a key that holds text (the thrust operator) written into the cases as
+/// something else, or its names shifted in the table. Each row of a study over `model.thrust`
+/// equals `hyperbeam run` of the scenario with that operator written by hand, and carries the
+/// operator's name.
+#[test]
+fn a_study_over_the_thrust_operator_equals_hyperbeam_run_by_name() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let base = base_scenario(dir.path(), 0.5);
+    let study = study_file(
+        dir.path(),
+        "thrust.study.toml",
+        "[[parameter]]\nkey = \"model.thrust\"\nvalues = [\"follower\", \"dead\", \"paper\"]\n",
+    );
+    let out = dir.path().join("out");
+    run_study(&study, &out);
+    let rows = csv_rows(&out.join("cases.csv"));
+    let names: Vec<&str> = rows.iter().map(|r| r["model.thrust"].as_str()).collect();
+    assert_eq!(names, ["follower", "dead", "paper"]);
+    let text = std::fs::read_to_string(&base).expect("base");
+    let mut growth = Vec::new();
+    for row in &rows {
+        let name = &row["model.thrust"];
+        let by_hand = dir.path().join(format!("{name}.toml"));
+        let body = text.replace("preset = \"paper\"", &format!("preset = \"paper\"\nthrust = \"{name}\""));
+        assert!(body.contains(&format!("thrust = \"{name}\"")));
+        std::fs::write(&by_hand, body).expect("write");
+        let run_out = dir.path().join(format!("run-{name}"));
+        let o = hyperbeam(&[
+            "run",
+            by_hand.to_str().expect("utf-8"),
+            "--out",
+            run_out.to_str().expect("utf-8"),
+            "--no-mcap",
+            "--no-rrd",
+        ]);
+        assert!(o.status.success(), "{}", self::text(&o.stderr));
+        let summary: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(run_out.join("summary.json")).expect("summary"),
+        )
+        .expect("JSON");
+        assert_row_is_summary(row, &summary);
+        growth.push(row["final_log_growth"].clone());
+    }
+    // The operators give different runs, so a case run with the wrong one would show.
+    assert!(growth[0] != growth[1] && growth[1] != growth[2], "{growth:?}");
+}
+
 #[test]
 fn a_sampled_integer_key_takes_whole_values() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -763,9 +810,11 @@ fn bad_studies_exit_2_naming_the_key_and_write_nothing() {
     let cases: Vec<(String, &str)> = vec![
         (grid("flight.nope", "[1.0]"), "parameter flight.nope: no such key in the scenario"),
         (grid("vehicle.segment[9].length_m", "[1.0]"), "no such key in the scenario"),
-        (grid("flight.accel_m_s2", "[\"fast\"]"), "invalid type: string \"fast\", expected f64"),
+        (grid("flight.accel_m_s2", "[\"fast\"]"), "parameter flight.accel_m_s2: the key holds a number, not a name"),
+        (grid("flight.accel_m_s2", "[1.0, \"fast\"]"), "parameter flight.accel_m_s2: values mixes numbers and names"),
+        (grid("model.thrust", "[\"paper\", \"sideways\"]"), "case 1 (model.thrust = \"sideways\"): "),
         (grid("analysis.modes", "[6.5]"), "parameter analysis.modes = 6.5: the key holds an integer"),
-        (grid("analysis.integrator", "[1.0]"), "parameter analysis.integrator: the key holds a string, not a number"),
+        (grid("analysis.integrator", "[1.0]"), "parameter analysis.integrator: the key holds text: give its values by name"),
         (grid("flight.accel_m_s2", "[200.0, -5.0]"), "case 1 (flight.accel_m_s2 = -5): "),
         (grid("vehicle.segment[2].section.wall_m", "[0.5]"), "x51a.toml: `segment[2].section.wall_m` = 0.5: must be in [8e-7, 0.4] m"),
         (grid("flight.accel_m_s2", "[]"), "parameter flight.accel_m_s2: values is empty"),

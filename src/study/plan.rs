@@ -3,7 +3,7 @@
 
 use super::sampling::case_values;
 use super::spec::{StudyError, StudyFile};
-use super::table::Columns;
+use super::table::{Columns, ParameterColumn};
 use rayon::prelude::*;
 use scenario::keys::{BaseScenario, Key, KeyKind};
 use serde::{Deserialize, Serialize};
@@ -92,9 +92,12 @@ pub struct Manifest {
 pub struct ManifestParameter {
     /// The key path.
     pub key: String,
-    /// "float" or "integer".
+    /// "float", "integer" or "text".
     #[serde(rename = "type")]
     pub kind: String,
+    /// The names a text key takes, in the study's order.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub choices: Option<Vec<String>>,
 }
 
 /// A file of the manifest.
@@ -112,10 +115,15 @@ impl Manifest {
         let parameters = self
             .parameters
             .iter()
-            .map(|p| match p.kind.as_str() {
-                "float" => Ok((p.key.clone(), KeyKind::Float)),
-                "integer" => Ok((p.key.clone(), KeyKind::Integer)),
-                other => Err(format!("parameter {}: unknown type {other:?}", p.key)),
+            .map(|p| match (p.kind.as_str(), &p.choices) {
+                ("float", None) => Ok(ParameterColumn::number(&p.key, KeyKind::Float)),
+                ("integer", None) => Ok(ParameterColumn::number(&p.key, KeyKind::Integer)),
+                ("text", Some(choices)) => Ok(ParameterColumn {
+                    key: p.key.clone(),
+                    kind: KeyKind::Text,
+                    choices: choices.clone(),
+                }),
+                (other, _) => Err(format!("parameter {}: unknown type {other:?}", p.key)),
             })
             .collect::<Result<_, _>>()?;
         Ok(Columns { parameters })
@@ -161,7 +169,24 @@ impl Plan {
         let keys = study
             .parameters
             .iter()
-            .map(|p| base.resolve(&p.key).map_err(|m| StudyError::new(path, m)))
+            .map(|p| {
+                let mut key = base.resolve(&p.key).map_err(|m| StudyError::new(path, m))?;
+                key.choices = p.names();
+                match (key.kind, key.choices.is_empty()) {
+                    (KeyKind::Text, true) => Err(StudyError::new(
+                        path,
+                        format!(
+                            "parameter {}: the key holds text: give its values by name (values = [\"a\", \"b\"]) on a grid",
+                            p.key
+                        ),
+                    )),
+                    (KeyKind::Float | KeyKind::Integer, false) => Err(StudyError::new(
+                        path,
+                        format!("parameter {}: the key holds a number, not a name", p.key),
+                    )),
+                    _ => Ok(key),
+                }
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let files = hashed_files(&base).map_err(|e| {
             StudyError::new(path, format!("scenario {}: {e}", study.scenario.display()))
@@ -229,7 +254,10 @@ impl Plan {
         self.keys
             .iter()
             .zip(values)
-            .map(|(k, v)| format!("{} = {v}", k.text))
+            .map(|(k, &v)| match k.choices.get(v as usize) {
+                Some(name) if k.kind == KeyKind::Text => format!("{} = {name:?}", k.text),
+                _ => format!("{} = {v}", k.text),
+            })
             .collect::<Vec<_>>()
             .join(", ")
     }
@@ -237,7 +265,15 @@ impl Plan {
     /// The table's columns.
     pub fn columns(&self) -> Columns {
         Columns {
-            parameters: self.keys.iter().map(|k| (k.text.clone(), k.kind)).collect(),
+            parameters: self
+                .keys
+                .iter()
+                .map(|k| ParameterColumn {
+                    key: k.text.clone(),
+                    kind: k.kind,
+                    choices: k.choices.clone(),
+                })
+                .collect(),
         }
     }
 }
@@ -297,8 +333,10 @@ fn manifest(
                 kind: match k.kind {
                     KeyKind::Float => "float",
                     KeyKind::Integer => "integer",
+                    KeyKind::Text => "text",
                 }
                 .into(),
+                choices: (k.kind == KeyKind::Text).then(|| k.choices.clone()),
             })
             .collect(),
         files: files.to_vec(),

@@ -68,14 +68,21 @@ pub fn plot(args: &PlotArgs) -> Result<ExitCode> {
     let manifest: Manifest =
         serde_json::from_str(&text).map_err(|e| fail(format!("not a study manifest: {e}")))?;
     let columns = manifest.columns().map_err(fail)?;
-    let keys: Vec<String> = columns.parameters.iter().map(|(k, _)| k.clone()).collect();
+    let keys: Vec<String> = columns.parameters.iter().map(|p| p.key.clone()).collect();
     let axis = |key: &str, option: &str| {
-        keys.iter().position(|k| k == key).ok_or_else(|| {
+        let j = keys.iter().position(|k| k == key).ok_or_else(|| {
             fail(format!(
                 "--{option} {key}: not a parameter of this study (its parameters: {})",
                 keys.join(", ")
             ))
-        })
+        })?;
+        if columns.parameters[j].kind == scenario::keys::KeyKind::Text {
+            return Err(fail(format!(
+                "--{option} {key}: a key given by name ({}), not a number an axis can carry; read the table by it instead",
+                columns.parameters[j].choices.join(", ")
+            )));
+        }
+        Ok(j)
     };
     let x = axis(&args.x, "x")?;
     let y = args.y.as_deref().map(|key| axis(key, "y")).transpose()?;

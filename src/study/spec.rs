@@ -73,12 +73,22 @@ pub struct Parameter {
     /// Key path into the scenario (`flight.accel_m_s2`, `flight.burn[0].rate_kg_m_s`) or
     /// its vehicle (`vehicle.segment[2].section.wall_m`).
     pub key: String,
-    /// Grid values.
-    pub values: Option<Vec<f64>>,
+    /// Grid values: numbers, or the names a text key takes (`["paper", "follower"]`).
+    pub values: Option<Vec<GridValue>>,
     /// Grid values start, start + step, …, stop (`count` of them, both ends included).
     pub range: Option<Range>,
     /// Distribution of a sampled method.
     pub distribution: Option<Distribution>,
+}
+
+/// One grid value as written: a number, or a name for a key that holds text.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum GridValue {
+    /// A number.
+    Number(f64),
+    /// A name (`"follower"`).
+    Text(String),
 }
 
 /// `range = { start, stop, count }`.
@@ -231,7 +241,16 @@ impl StudyFile {
                                 "parameter {key}: values is empty (the grid would have no case)"
                             ));
                         }
-                        if let Some(x) = v.iter().find(|x| !finite(**x)) {
+                        let texts = v.iter().filter(|x| matches!(x, GridValue::Text(_))).count();
+                        if texts > 0 && texts < v.len() {
+                            return fail(format!(
+                                "parameter {key}: values mixes numbers and names; give one kind"
+                            ));
+                        }
+                        if let Some(x) = v.iter().find_map(|x| match x {
+                            GridValue::Number(x) if !finite(*x) => Some(x),
+                            _ => None,
+                        }) {
                             return fail(format!(
                                 "parameter {key}: value {x} is not a finite number"
                             ));
@@ -324,13 +343,29 @@ impl Parameter {
         }
     }
 
-    /// Grid value i (i < [`Parameter::grid_len`]).
+    /// Grid value i (i < [`Parameter::grid_len`]); for names, i itself (the index into
+    /// [`Parameter::names`]).
     pub fn grid_value(&self, i: u64) -> f64 {
         match (&self.values, self.range) {
-            (Some(v), _) => v[i as usize],
+            (Some(v), _) => match &v[i as usize] {
+                GridValue::Number(x) => *x,
+                GridValue::Text(_) => i as f64,
+            },
             (None, Some(r)) => r.value(i),
             _ => f64::NAN,
         }
+    }
+
+    /// The names of a parameter given by name (empty for numbers).
+    pub fn names(&self) -> Vec<String> {
+        self.values
+            .iter()
+            .flatten()
+            .filter_map(|v| match v {
+                GridValue::Text(name) => Some(name.clone()),
+                GridValue::Number(_) => None,
+            })
+            .collect()
     }
 }
 

@@ -127,19 +127,48 @@ impl CaseRow {
 
 /// The table's columns: `case`, one per parameter, then the results.
 pub struct Columns {
-    /// (key, number type) of each parameter.
-    pub parameters: Vec<(String, KeyKind)>,
+    /// One column per parameter.
+    pub parameters: Vec<ParameterColumn>,
+}
+
+/// A parameter's column: its key, its type and, for a text key, its names (a row's value is
+/// the index of its name; the table holds the name).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParameterColumn {
+    /// The key path.
+    pub key: String,
+    /// Float, integer or text.
+    pub kind: KeyKind,
+    /// The names of a text key, in the study's order.
+    pub choices: Vec<String>,
+}
+
+impl ParameterColumn {
+    /// A numeric column.
+    pub fn number(key: &str, kind: KeyKind) -> Self {
+        Self {
+            key: key.to_string(),
+            kind,
+            choices: Vec::new(),
+        }
+    }
+
+    /// The name of a text value (its index `value`).
+    fn name(&self, value: f64) -> &str {
+        self.choices.get(value as usize).map_or("", String::as_str)
+    }
 }
 
 impl Columns {
     fn schema(&self) -> Schema {
         let mut fields = vec![Field::new("case", DataType::Int64, false)];
-        for (key, kind) in &self.parameters {
-            let ty = match kind {
+        for p in &self.parameters {
+            let ty = match p.kind {
                 KeyKind::Float => DataType::Float64,
                 KeyKind::Integer => DataType::Int64,
+                KeyKind::Text => DataType::Utf8,
             };
-            fields.push(Field::new(key, ty, false));
+            fields.push(Field::new(&p.key, ty, false));
         }
         fields.push(Field::new("status", DataType::Utf8, false));
         fields.push(Field::new("error", DataType::Utf8, true));
@@ -167,13 +196,16 @@ impl Columns {
         let mut columns: Vec<ArrayRef> = vec![Arc::new(Int64Array::from_iter_values(
             rows.iter().map(|r| r.case as i64),
         ))];
-        for (j, (_, kind)) in self.parameters.iter().enumerate() {
-            columns.push(match kind {
+        for (j, p) in self.parameters.iter().enumerate() {
+            columns.push(match p.kind {
                 KeyKind::Float => Arc::new(Float64Array::from_iter_values(
                     rows.iter().map(|r| r.values[j]),
                 )),
                 KeyKind::Integer => Arc::new(Int64Array::from_iter_values(
                     rows.iter().map(|r| r.values[j] as i64),
+                )),
+                KeyKind::Text => Arc::new(StringArray::from_iter_values(
+                    rows.iter().map(|r| p.name(r.values[j])),
                 )),
             });
         }
@@ -267,11 +299,26 @@ impl Columns {
         let p = self.parameters.len();
         let case = ints(0)?;
         let mut parameter_columns = Vec::with_capacity(p);
-        for (j, (_, kind)) in self.parameters.iter().enumerate() {
-            parameter_columns.push(match kind {
+        for (j, p) in self.parameters.iter().enumerate() {
+            parameter_columns.push(match p.kind {
                 KeyKind::Float => floats(1 + j)?,
                 KeyKind::Integer => {
                     Float64Array::from_iter_values(ints(1 + j)?.values().iter().map(|&x| x as f64))
+                }
+                KeyKind::Text => {
+                    let names = strings(1 + j)?;
+                    let index = |r: usize| {
+                        p.choices
+                            .iter()
+                            .position(|c| c == names.value(r))
+                            .map(|i| i as f64)
+                            .with_context(|| {
+                                format!("{}: {:?} is not one of {:?}", p.key, names.value(r), p.choices)
+                            })
+                    };
+                    Float64Array::from_iter_values(
+                        (0..batch.num_rows()).map(index).collect::<Result<Vec<_>>>()?,
+                    )
                 }
             });
         }
@@ -315,10 +362,11 @@ impl Columns {
     fn csv_line(&self, r: &CaseRow) -> String {
         let number = |x: Option<f64>| x.map(|x| x.to_string()).unwrap_or_default();
         let mut cells = vec![r.case.to_string()];
-        for (j, (_, kind)) in self.parameters.iter().enumerate() {
-            cells.push(match kind {
+        for (j, p) in self.parameters.iter().enumerate() {
+            cells.push(match p.kind {
                 KeyKind::Float => r.values[j].to_string(),
                 KeyKind::Integer => (r.values[j] as i64).to_string(),
+                KeyKind::Text => quote(p.name(r.values[j])),
             });
         }
         cells.push(r.status.name().to_string());
@@ -576,7 +624,7 @@ mod tests {
     #[test]
     fn the_merge_of_sorted_runs_is_sorted_and_the_latest_row_wins() {
         let columns = Columns {
-            parameters: vec![("x".into(), KeyKind::Float)],
+            parameters: vec![ParameterColumn::number("x", KeyKind::Float)],
         };
         let row = |case: u64, status: CaseStatus| CaseRow {
             case,
@@ -631,8 +679,8 @@ mod tests {
     fn parquet_round_trips_rows_and_refuses_another_study() {
         let columns = Columns {
             parameters: vec![
-                ("flight.accel_m_s2".into(), KeyKind::Float),
-                ("analysis.modes".into(), KeyKind::Integer),
+                ParameterColumn::number("flight.accel_m_s2", KeyKind::Float),
+                ParameterColumn::number("analysis.modes", KeyKind::Integer),
             ],
         };
         let dir = tempfile::tempdir().expect("test input");
@@ -657,5 +705,44 @@ mod tests {
             csv.contains("\n1,200,8,failed,\"M(1,1) = NaN, \"\"here\"\"\",,,,,,,,,,\n"),
             "{csv}"
         );
+    }
+
+    /// Defect guarded: a text key's names lost or shifted between the rows' indices and the
+    /// table (written as the index, read back as another name).
+    #[test]
+    fn a_text_parameter_is_written_by_name_and_read_back_as_its_index() {
+        let columns = Columns {
+            parameters: vec![
+                ParameterColumn {
+                    key: "model.thrust".into(),
+                    kind: KeyKind::Text,
+                    choices: vec!["paper".into(), "follower".into(), "dead".into()],
+                },
+                ParameterColumn::number("analysis.modes", KeyKind::Integer),
+            ],
+        };
+        let mut rows = rows();
+        rows[0].values[0] = 2.0;
+        rows[1].values[0] = 1.0;
+        let dir = tempfile::tempdir().expect("test input");
+        let path = dir.path().join("t.parquet");
+        std::fs::write(&path, columns.parquet(&rows, "abc").expect("test input"))
+            .expect("test input");
+        assert_eq!(columns.read_parquet(&path, "abc").expect("read"), rows);
+        let csv = columns.csv(&rows);
+        assert!(csv.contains("\n0,dead,6,completed,"), "{csv}");
+        assert!(csv.contains("\n1,follower,8,failed,"), "{csv}");
+        // A table whose names are not this study's is refused, not misread.
+        let other = Columns {
+            parameters: vec![
+                ParameterColumn {
+                    choices: vec!["paper".into(), "follower".into()],
+                    ..columns.parameters[0].clone()
+                },
+                columns.parameters[1].clone(),
+            ],
+        };
+        let err = other.read_parquet(&path, "abc").expect_err("dead is not a choice");
+        assert!(format!("{err:#}").contains("\"dead\" is not one of"), "{err:#}");
     }
 }

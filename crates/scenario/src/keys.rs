@@ -23,6 +23,9 @@ pub enum KeyKind {
     Float,
     /// An integer (`analysis.modes`): study values must be whole.
     Integer,
+    /// Text (`model.thrust`): a study gives its values by name, and a case's value is the
+    /// index of its name in [`Key::choices`].
+    Text,
 }
 
 /// Which document a key lives in.
@@ -37,8 +40,10 @@ enum Document {
 pub struct Key {
     /// As written in the study.
     pub text: String,
-    /// Its number type.
+    /// Its type.
     pub kind: KeyKind,
+    /// The names a text key takes (the study's values), empty for a number.
+    pub choices: Vec<String>,
     document: Document,
     path: Vec<Segment>,
 }
@@ -173,9 +178,10 @@ impl BaseScenario {
         let kind = match value {
             Value::Float(_) => KeyKind::Float,
             Value::Integer(_) => KeyKind::Integer,
+            Value::String(_) => KeyKind::Text,
             other => {
                 return Err(format!(
-                    "parameter {key}: the key holds a {}, not a number",
+                    "parameter {key}: the key holds a {}, not a number or text",
                     other.type_str()
                 ));
             }
@@ -183,6 +189,7 @@ impl BaseScenario {
         Ok(Key {
             text: key.to_string(),
             kind,
+            choices: Vec::new(),
             document,
             path,
         })
@@ -211,6 +218,15 @@ impl BaseScenario {
                     }
                     Value::Integer(x as i64)
                 }
+                KeyKind::Text => match key.choices.get(x as usize) {
+                    Some(name) if x.fract() == 0.0 && x >= 0.0 => Value::String(name.clone()),
+                    _ => {
+                        return Err(CaseError::Value(format!(
+                            "parameter {} = {x}: not the index of one of its values {:?}",
+                            key.text, key.choices
+                        )));
+                    }
+                },
             };
             match (key.document, vehicle_doc.as_mut(), &self.vehicle) {
                 (Document::Vehicle, Some(target), Some(v)) => {
