@@ -752,7 +752,10 @@ fn a_study_over_the_thrust_operator_equals_hyperbeam_run_by_name() {
     for row in &rows {
         let name = &row["model.thrust"];
         let by_hand = dir.path().join(format!("{name}.toml"));
-        let body = text.replace("preset = \"paper\"", &format!("preset = \"paper\"\nthrust = \"{name}\""));
+        let body = text.replace(
+            "preset = \"paper\"",
+            &format!("preset = \"paper\"\nthrust = \"{name}\""),
+        );
         assert!(body.contains(&format!("thrust = \"{name}\"")));
         std::fs::write(&by_hand, body).expect("write");
         let run_out = dir.path().join(format!("run-{name}"));
@@ -765,15 +768,17 @@ fn a_study_over_the_thrust_operator_equals_hyperbeam_run_by_name() {
             "--no-rrd",
         ]);
         assert!(o.status.success(), "{}", self::text(&o.stderr));
-        let summary: serde_json::Value = serde_json::from_slice(
-            &std::fs::read(run_out.join("summary.json")).expect("summary"),
-        )
-        .expect("JSON");
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(run_out.join("summary.json")).expect("summary"))
+                .expect("JSON");
         assert_row_is_summary(row, &summary);
         growth.push(row["final_log_growth"].clone());
     }
     // The operators give different runs, so a case run with the wrong one would show.
-    assert!(growth[0] != growth[1] && growth[1] != growth[2], "{growth:?}");
+    assert!(
+        growth[0] != growth[1] && growth[1] != growth[2],
+        "{growth:?}"
+    );
 }
 
 #[test]

@@ -492,3 +492,38 @@ fn fast_integrator_error_does_not_grow_with_frequency() {
         }
     }
 }
+
+/// Defect guarded: inline tracking (a study that runs one case per core) computing other numbers
+/// than the tracking thread, or losing an instant. The boost with both: every sample's g, G, q
+/// and q̇ and the summary (its recorded form, no wall clock) equal bit for bit.
+#[test]
+fn inline_tracking_gives_the_tracking_threads_numbers_bit_for_bit() {
+    use std::sync::atomic::AtomicBool;
+    use structure::simulation::{Simulation, Tracking};
+    let scenario = Scenario::load(&root().join("scenarios/x51a-boost-ma6.toml")).expect("boost");
+    let config = &scenario.file.analysis;
+    let model = scenario.model(Some(config.modes));
+    let run = |tracking| {
+        let mut collect = common::Collect::default();
+        let summary = Simulation::new(&model, &scenario.flight, config)
+            .scenario(&scenario.name, &scenario.text)
+            .tracking(tracking)
+            .run(&mut collect, &AtomicBool::new(false));
+        (summary, collect.samples)
+    };
+    let (thread, thread_samples) = run(Tracking::Thread);
+    let (inline, inline_samples) = run(Tracking::Inline);
+    assert_eq!(thread.status, RunStatus::Completed);
+    assert_eq!(thread.recorded_json(), inline.recorded_json());
+    assert_eq!(thread_samples.len(), inline_samples.len());
+    for (a, b) in thread_samples.iter().zip(&inline_samples) {
+        assert_eq!(
+            (a.log_growth.to_bits(), a.worst_case_log_growth.map(f64::to_bits)),
+            (b.log_growth.to_bits(), b.worst_case_log_growth.map(f64::to_bits)),
+            "t = {}",
+            a.t_s
+        );
+        assert_eq!(a.q, b.q, "t = {}", a.t_s);
+        assert_eq!(a.q_dot, b.q_dot, "t = {}", a.t_s);
+    }
+}

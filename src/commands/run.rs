@@ -19,7 +19,7 @@ use structure::observer::{
     Fanout, FlightObserver, ObserverError, ResponseSample, RunContext, RunEvent,
 };
 use structure::simulation::{
-    AnalysisConfig, FlightInstant, IntegratorKind, RunStatus, RunSummary, Simulation,
+    AnalysisConfig, FlightInstant, IntegratorKind, RunStatus, RunSummary, Simulation, Tracking,
 };
 use trajectory::Flight;
 
@@ -133,6 +133,7 @@ impl RunArgs {
             connect: args.connect.as_deref(),
             fault,
             progress: std::io::stdout().is_terminal(),
+            tracking: Tracking::Thread,
         };
         let Executed {
             summary,
@@ -185,6 +186,9 @@ pub struct RunRequest<'a> {
     pub fault: Option<InjectedFault>,
     /// Show a progress bar.
     pub progress: bool,
+    /// Where the frozen-time tracking runs (a thread of its own, or inline in a study that
+    /// runs one case per core).
+    pub tracking: Tracking,
 }
 
 /// A finished run: its summary (written to `summary_path`) and what went wrong with its
@@ -256,6 +260,7 @@ pub fn execute(
     let summary = Simulation::new(model, flight, config)
         .scenario(&scenario.name, &scenario.text)
         .fault(request.fault)
+        .tracking(request.tracking)
         .run(&mut fanout, cancel);
     drop(fanout);
     progress.bar.finish_and_clear();

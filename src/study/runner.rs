@@ -21,7 +21,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 use structure::InjectedFault;
 use structure::observer::Fanout;
-use structure::simulation::Simulation;
+use structure::simulation::{Simulation, Tracking};
 
 /// A part is written when this many rows wait, when a row has waited `PART_INTERVAL`, at the
 /// first signal and at the end.
@@ -38,6 +38,19 @@ pub struct RunOptions {
     pub progress: bool,
     /// The testing hook's forced failure, for every case.
     pub fault: Option<InjectedFault>,
+}
+
+impl RunOptions {
+    /// Where each case tracks: inline when the study runs a case on every core (a tracking
+    /// thread per case would only compete with the other cases), else on its own thread.
+    fn tracking(&self) -> Tracking {
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        if self.jobs >= cores {
+            Tracking::Inline
+        } else {
+            Tracking::Thread
+        }
+    }
 }
 
 /// How a study run ended.
@@ -262,7 +275,13 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
                         continue;
                     }
                     let case = shard.index + position as u64 * shard.count;
-                    let row = run_case(plan, case, &layout.dir, options.fault, &stop.cancel_runs);
+                    let row = run_case(
+                        plan,
+                        case,
+                        &layout.dir,
+                        (options.fault, options.tracking()),
+                        &stop.cancel_runs,
+                    );
                     if sender.send(row).is_err() {
                         break;
                     }
@@ -415,7 +434,7 @@ fn run_case(
     plan: &Plan,
     case: u64,
     dir: &Path,
-    fault: Option<InjectedFault>,
+    (fault, tracking): (Option<InjectedFault>, Tracking),
     cancel: &AtomicBool,
 ) -> Result<CaseRow> {
     let values = plan.values(case);
@@ -430,6 +449,7 @@ fn run_case(
             let summary = Simulation::new(&model, &scenario.flight, config)
                 .scenario(&scenario.name, &scenario.text)
                 .fault(fault)
+                .tracking(tracking)
                 .run(&mut Fanout::new(), cancel);
             return Ok(CaseRow::from_summary(case, values.clone(), &summary, None));
         }
@@ -442,6 +462,7 @@ fn run_case(
             connect: None,
             fault,
             progress: false,
+            tracking,
         };
         let executed = execute(
             &scenario,

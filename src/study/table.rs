@@ -313,11 +313,18 @@ impl Columns {
                             .position(|c| c == names.value(r))
                             .map(|i| i as f64)
                             .with_context(|| {
-                                format!("{}: {:?} is not one of {:?}", p.key, names.value(r), p.choices)
+                                format!(
+                                    "{}: {:?} is not one of {:?}",
+                                    p.key,
+                                    names.value(r),
+                                    p.choices
+                                )
                             })
                     };
                     Float64Array::from_iter_values(
-                        (0..batch.num_rows()).map(index).collect::<Result<Vec<_>>>()?,
+                        (0..batch.num_rows())
+                            .map(index)
+                            .collect::<Result<Vec<_>>>()?,
                     )
                 }
             });
@@ -742,7 +749,12 @@ mod tests {
                 columns.parameters[1].clone(),
             ],
         };
-        let err = other.read_parquet(&path, "abc").expect_err("dead is not a choice");
-        assert!(format!("{err:#}").contains("\"dead\" is not one of"), "{err:#}");
+        let err = other
+            .read_parquet(&path, "abc")
+            .expect_err("dead is not a choice");
+        assert!(
+            format!("{err:#}").contains("\"dead\" is not one of"),
+            "{err:#}"
+        );
     }
 }

@@ -45,7 +45,7 @@ use observer::{FlightObserver, RunContext};
 use response::{GrowthWindow, Response, StepCounts};
 use run_loop::{Integrator, OutputClock, RunLoop, Sampled, observer_error};
 use std::sync::atomic::{AtomicBool, Ordering};
-use tracking_thread::{TrackingClock, TrackingStream};
+use tracking_thread::{Producer, TrackingClock, TrackingStream};
 use trajectory::Flight;
 use worst_case::WorstCase;
 
@@ -60,6 +60,19 @@ pub struct Simulation<'a> {
     scenario_name: &'a str,
     scenario_toml: &'a str,
     fault: Option<InjectedFault>,
+    tracking: Tracking,
+}
+
+/// Where a run's frozen-time tracking is computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tracking {
+    /// On a thread of its own, ahead of the loop: about 1.4 cores busy per run, the fastest
+    /// single run.
+    #[default]
+    Thread,
+    /// By the loop itself, when it needs an instant: one core per run, for a study that runs
+    /// as many cases at once as there are cores. The same numbers, bit for bit.
+    Inline,
 }
 
 impl<'a> Simulation<'a> {
@@ -72,7 +85,14 @@ impl<'a> Simulation<'a> {
             scenario_name: "",
             scenario_toml: "",
             fault: None,
+            tracking: Tracking::Thread,
         }
+    }
+
+    /// Where the frozen-time tracking runs ([`Tracking::Thread`] unless told).
+    pub fn tracking(mut self, tracking: Tracking) -> Self {
+        self.tracking = tracking;
+        self
     }
 
     /// Name the run after a scenario, whose text the recordings keep.
@@ -132,16 +152,21 @@ impl<'a> Simulation<'a> {
             count: (self.flight.t_end_s() * self.config.tracking_rate_hz).floor() as u64,
             dt: 1.0 / self.config.tracking_rate_hz,
         };
-        let (sender, receiver) = std::sync::mpsc::sync_channel(tracking_thread::LOOKAHEAD);
-        let (give_back, used) = std::sync::mpsc::channel();
         let (model, flight, fault) = (self.model, self.flight, self.fault);
+        let producer = Producer::new(model, flight, tracking_clock, fault);
         std::thread::scope(|scope| {
             // Owned by this closure: dropped on every exit path before the scope joins the
             // tracking thread, which then stops at its next send.
-            let mut tracking = TrackingStream::new(receiver, give_back, tracking_clock);
-            scope.spawn(move || {
-                tracking_thread::produce(model, flight, tracking_clock, fault, sender, used)
-            });
+            let mut tracking = match self.tracking {
+                Tracking::Inline => TrackingStream::inline(producer, tracking_clock),
+                Tracking::Thread => {
+                    let (sender, receiver) =
+                        std::sync::mpsc::sync_channel(tracking_thread::LOOKAHEAD);
+                    let (give_back, used) = std::sync::mpsc::channel();
+                    scope.spawn(move || tracking_thread::produce(producer, sender, used));
+                    TrackingStream::from_thread(receiver, give_back, tracking_clock)
+                }
+            };
             let mut run_to_end = || {
                 for k in 0..=run.outputs.count {
                     let t_k = run.outputs.time(k);

@@ -1,5 +1,5 @@
-//! The frozen-time tracking thread: the modes at t = m/rate, computed ahead of the time loop
-//! on the other core, tracked by MAC, and handed over in order through a bounded channel, in
+//! The frozen-time tracking: the modes at t = m/rate, computed ahead of the time loop on the
+//! other core (or by the loop itself, inline, when a study runs one case per core), tracked by MAC, and handed over in order through a bounded channel, in
 //! batches (one wake-up of the loop per batch, not per instant). The loop hands the instants
 //! it has used back, and the tracking thread frees them: an allocation freed by the thread
 //! that made it goes back to that thread's cache, where a free from the other thread takes
@@ -48,104 +48,181 @@ pub(super) struct TrackingClock {
     pub(super) dt: f64,
 }
 
-/// The tracking thread: frozen-time analyses in order into `sender` (it stops after a
+/// The frozen-time analyses of a run in order, a batch at a time: what the tracking thread
+/// computes ahead, or what the loop computes itself when tracking inline.
+pub(super) struct Producer<'a> {
+    model: &'a StructuralModel,
+    clock: TrackingClock,
+    fault: Option<InjectedFault>,
+    rigid: usize,
+    t_end: f64,
+    trajectory: trajectory::FlightIntegrator,
+    tracker: ModeTracker,
+    warm: WarmStart,
+    matrices: SystemMatrices,
+    /// The next instant's index.
+    index: u64,
+    /// After a failure nothing more is produced.
+    failed: bool,
+}
+
+impl<'a> Producer<'a> {
+    /// The analyses of `model` along `flight` at `clock`'s instants.
+    pub(super) fn new(
+        model: &'a StructuralModel,
+        flight: &Flight,
+        clock: TrackingClock,
+        fault: Option<InjectedFault>,
+    ) -> Self {
+        Self {
+            model,
+            clock,
+            fault,
+            rigid: model.basis().rigid_count(),
+            t_end: flight.t_end_s(),
+            trajectory: flight.integrator(),
+            tracker: ModeTracker::new(),
+            warm: WarmStart::default(),
+            matrices: SystemMatrices::zeros(model.dof()),
+            index: 0,
+            failed: false,
+        }
+    }
+
+    /// The next batch (up to [`BATCH`] instants, the last one possibly the failure that ends
+    /// the run's tracking); None after the last instant or a failure.
+    pub(super) fn next_batch(&mut self) -> Option<Batch> {
+        if self.failed || self.index > self.clock.count {
+            return None;
+        }
+        let mut batch = Vec::with_capacity(BATCH);
+        while batch.len() < BATCH && self.index <= self.clock.count {
+            let result = self.instant(self.index);
+            self.index += 1;
+            self.failed = result.is_err();
+            batch.push(result);
+            if self.failed {
+                break;
+            }
+        }
+        Some(batch)
+    }
+
+    fn instant(&mut self, index: u64) -> Result<TrackingInstant, StructureError> {
+        let (model, rigid) = (self.model, self.rigid);
+        let t_s = ((index as f64) * self.clock.dt).min(self.t_end);
+        let f = self
+            .trajectory
+            .state_at(t_s)
+            .map_err(|cause| StructureError::Flight { t_s, cause })?;
+        self.trajectory.forget_before(t_s);
+        model.check_thermal(t_s, &f.thermal_weights)?;
+        model.assemble_into(&LoadState::from_flight(&f), &mut self.matrices);
+        let frozen = if InjectedFault::hits(self.fault.as_ref(), FaultKind::EigenSolve, t_s) {
+            Err(StructureError::Numerical {
+                t_s,
+                message: format!(
+                    "frozen-time analysis: eigen-solve of the {0}x{0} state matrix (all {1} \
+                     basis functions) failed (injected fault)",
+                    2 * model.dof(),
+                    model.dof()
+                ),
+            })
+        } else {
+            analyze_from(&self.matrices, rigid, t_s, &mut self.warm)
+        }
+        .map_err(|e| with_state(e, &f))?;
+        let tracked = self.tracker.track(&frozen, rigid);
+        Ok(TrackingInstant {
+            index,
+            t_s,
+            flight: f,
+            frozen,
+            tracked,
+        })
+    }
+}
+
+/// The tracking thread: `producer`'s batches in order into `sender` (it stops after a
 /// failure or when the receiver is gone); the instants the loop has used come back on
 /// `used`, to be freed here.
 pub(super) fn produce(
-    model: &StructuralModel,
-    flight: &Flight,
-    clock: TrackingClock,
-    fault: Option<InjectedFault>,
+    mut producer: Producer<'_>,
     sender: SyncSender<Batch>,
     used: Receiver<Vec<TrackingInstant>>,
 ) {
-    let mut batch = Vec::with_capacity(BATCH);
-    let (rigid, t_end) = (model.basis().rigid_count(), flight.t_end_s());
-    let mut trajectory = flight.integrator();
-    let mut tracker = ModeTracker::new();
-    let mut warm = WarmStart::default();
-    let mut matrices = SystemMatrices::zeros(model.dof());
-    for index in 0..=clock.count {
-        let t_s = ((index as f64) * clock.dt).min(t_end);
-        let result = (|| {
-            let f = trajectory
-                .state_at(t_s)
-                .map_err(|cause| StructureError::Flight { t_s, cause })?;
-            trajectory.forget_before(t_s);
-            model.check_thermal(t_s, &f.thermal_weights)?;
-            model.assemble_into(&LoadState::from_flight(&f), &mut matrices);
-            let frozen = if InjectedFault::hits(fault.as_ref(), FaultKind::EigenSolve, t_s) {
-                Err(StructureError::Numerical {
-                    t_s,
-                    message: format!(
-                        "frozen-time analysis: eigen-solve of the {0}x{0} state matrix (all {1} \
-                         basis functions) failed (injected fault)",
-                        2 * model.dof(),
-                        model.dof()
-                    ),
-                })
-            } else {
-                analyze_from(&matrices, rigid, t_s, &mut warm)
-            }
-            .map_err(|e| with_state(e, &f))?;
-            let tracked = tracker.track(&frozen, rigid);
-            Ok(TrackingInstant {
-                index,
-                t_s,
-                flight: f,
-                frozen,
-                tracked,
-            })
-        })();
-        let failed = result.is_err();
-        batch.push(result);
-        if failed || batch.len() == BATCH || index == clock.count {
-            used.try_iter().for_each(drop);
-            let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH));
-            if sender.send(full).is_err() || failed {
-                return;
-            }
+    while let Some(batch) = producer.next_batch() {
+        used.try_iter().for_each(drop);
+        if sender.send(batch).is_err() {
+            return;
         }
     }
 }
 
-/// The loop's end of the channel: the instants up to a time, in order.
-pub(super) struct TrackingStream {
-    receiver: Receiver<Batch>,
+/// Where the loop's instants come from.
+enum Source<'a> {
+    /// The tracking thread, computing ahead; the used instants go back to it to be freed.
+    Thread {
+        receiver: Receiver<Batch>,
+        give_back: Sender<Vec<TrackingInstant>>,
+        used: Vec<TrackingInstant>,
+    },
+    /// The loop itself, a batch when it needs one (a study that runs one case per core).
+    Inline(Producer<'a>),
+}
+
+/// The loop's end of the tracking: the instants up to a time, in order.
+pub(super) struct TrackingStream<'a> {
+    source: Source<'a>,
     /// The rest of the last batch.
     pending: VecDeque<Result<TrackingInstant, StructureError>>,
     clock: TrackingClock,
     next: u64,
-    /// Used instants, sent back to the tracking thread a batch at a time.
-    used: Vec<TrackingInstant>,
-    give_back: Sender<Vec<TrackingInstant>>,
 }
 
-impl TrackingStream {
+impl<'a> TrackingStream<'a> {
     /// The stream of `clock`'s instants arriving on `receiver`, the used ones going back on
     /// `give_back`.
-    pub(super) fn new(
+    pub(super) fn from_thread(
         receiver: Receiver<Batch>,
         give_back: Sender<Vec<TrackingInstant>>,
         clock: TrackingClock,
     ) -> Self {
         Self {
-            receiver,
+            source: Source::Thread {
+                receiver,
+                give_back,
+                used: Vec::with_capacity(BATCH),
+            },
             pending: VecDeque::new(),
             clock,
             next: 0,
-            used: Vec::with_capacity(BATCH),
-            give_back,
         }
     }
 
-    /// An instant the loop is done with, to be freed by the tracking thread.
+    /// The stream of `producer`'s instants, computed by the loop as it needs them.
+    pub(super) fn inline(producer: Producer<'a>, clock: TrackingClock) -> Self {
+        Self {
+            source: Source::Inline(producer),
+            pending: VecDeque::new(),
+            clock,
+            next: 0,
+        }
+    }
+
+    /// An instant the loop is done with, to be freed by the tracking thread (inline: here).
     pub(super) fn done_with(&mut self, instant: TrackingInstant) {
-        self.used.push(instant);
-        if self.used.len() == BATCH {
-            let used = std::mem::replace(&mut self.used, Vec::with_capacity(BATCH));
+        let Source::Thread {
+            give_back, used, ..
+        } = &mut self.source
+        else {
+            return;
+        };
+        used.push(instant);
+        if used.len() == BATCH {
+            let batch = std::mem::replace(used, Vec::with_capacity(BATCH));
             // A tracking thread that has stopped frees nothing: the batch is dropped here.
-            let _ = self.give_back.send(used);
+            let _ = give_back.send(batch);
         }
     }
 
@@ -158,13 +235,14 @@ impl TrackingStream {
             return Ok(None);
         }
         if self.pending.is_empty() {
-            let batch = self
-                .receiver
-                .recv()
-                .map_err(|_| StructureError::Numerical {
-                    t_s,
-                    message: "frozen-time tracking thread stopped".into(),
-                })?;
+            let batch = match &mut self.source {
+                Source::Thread { receiver, .. } => receiver.recv().ok(),
+                Source::Inline(producer) => producer.next_batch(),
+            }
+            .ok_or_else(|| StructureError::Numerical {
+                t_s,
+                message: "frozen-time tracking stopped".into(),
+            })?;
             self.pending.extend(batch);
         }
         let instant = self.pending.pop_front().expect("a batch is never empty")?;
