@@ -518,8 +518,14 @@ fn inline_tracking_gives_the_tracking_threads_numbers_bit_for_bit() {
     assert_eq!(thread_samples.len(), inline_samples.len());
     for (a, b) in thread_samples.iter().zip(&inline_samples) {
         assert_eq!(
-            (a.log_growth.to_bits(), a.worst_case_log_growth.map(f64::to_bits)),
-            (b.log_growth.to_bits(), b.worst_case_log_growth.map(f64::to_bits)),
+            (
+                a.log_growth.to_bits(),
+                a.worst_case_log_growth.map(f64::to_bits)
+            ),
+            (
+                b.log_growth.to_bits(),
+                b.worst_case_log_growth.map(f64::to_bits)
+            ),
             "t = {}",
             a.t_s
         );

@@ -299,6 +299,12 @@ impl Model {
         thermal_mach: Option<f64>,
         speed_of_sound_m_s: f64,
     ) -> PyResult<LoadState> {
+        if self.model.has_aerodynamics() {
+            // The frozen state here has no altitude, so no free-stream density.
+            return Err(ScenarioError::new_err(
+                "aerodynamics = \"piston_theory\": a frozen state needs the altitude of its free stream, which modes() and matrices() do not take; use `hyperbeam modes --altitude-m H` (run() flies the scenario's altitude)",
+            ));
+        }
         let sound = check("speed_of_sound_m_s", speed_of_sound_m_s, 1.0, 1e4)?;
         let speed = match (mach, speed_m_s) {
             (Some(_), Some(_)) => {

@@ -76,6 +76,16 @@ def test_bad_scenarios_raise_the_cli_message(tmp_path):
         hb.modes(good, mach=-1.0)
 
 
+def test_piston_theory_needs_an_altitude_the_frozen_state_does_not_take():
+    text = (ROOT / "scenarios/x51a-boost-ma6.toml").read_text().replace("\"../assets", f"\"{ROOT}/assets")
+    assert 'preset = "paper"' in text
+    loaded = hb.Scenario.from_text(text.replace('preset = "paper"', 'preset = "paper"\naerodynamics = "piston_theory"'))
+    with pytest.raises(hb.ScenarioError, match="needs the altitude"):
+        hb.modes(loaded, mach=3.0)
+    with pytest.raises(hb.ScenarioError, match="needs the altitude"):
+        hb.matrices(loaded, mach=3.0)
+
+
 def test_with_values_is_the_scenario_written_by_hand(tmp_path):
     base = ROOT / "scenarios/x51a-boost-ma6.toml"
     by_hand = tmp_path / "by-hand.toml"

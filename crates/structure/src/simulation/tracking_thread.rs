@@ -168,7 +168,7 @@ enum Source<'a> {
         used: Vec<TrackingInstant>,
     },
     /// The loop itself, a batch when it needs one (a study that runs one case per core).
-    Inline(Producer<'a>),
+    Inline(Box<Producer<'a>>),
 }
 
 /// The loop's end of the tracking: the instants up to a time, in order.
@@ -203,7 +203,7 @@ impl<'a> TrackingStream<'a> {
     /// The stream of `producer`'s instants, computed by the loop as it needs them.
     pub(super) fn inline(producer: Producer<'a>, clock: TrackingClock) -> Self {
         Self {
-            source: Source::Inline(producer),
+            source: Source::Inline(Box::new(producer)),
             pending: VecDeque::new(),
             clock,
             next: 0,
