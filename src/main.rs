@@ -18,7 +18,7 @@ struct Cli {
 enum Command {
     /// Frozen-time modes at one flight state.
     Modes(commands::ModesArgs),
-    /// Frozen-time modes over a Mach range, tracked.
+    /// Frozen-time modes over a range of one load (Mach, v̇ or fuel), tracked.
     Sweep(commands::SweepArgs),
     /// Print a scenario's flight-state table (t, v, Mach, fuel, temperatures).
     Flight(commands::FlightArgs),

@@ -730,13 +730,14 @@ fn record_full_writes_each_case_recordings_under_their_final_names() {
 }
 
 /// Defect guarded: a key that holds text (the thrust operator) written into the cases as
-/// something else, or its names shifted in the table. Each row of a study over `model.thrust`
-/// equals `hyperbeam run` of the scenario with that operator written by hand, and carries the
-/// operator's name.
+/// something else, or its names shifted in the table; and two result columns swapped. Each row
+/// of a study over `model.thrust` equals `hyperbeam run` of the scenario with that operator
+/// written by hand, and carries the operator's name. The boosts go to Ma 6, so K(1,1) ≤ 0
+/// (Ma 5.40) and divergence (Ma 5.82) are numbers, not nulls on both sides, and differ.
 #[test]
 fn a_study_over_the_thrust_operator_equals_hyperbeam_run_by_name() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let base = base_scenario(dir.path(), 0.5);
+    let base = base_scenario(dir.path(), 6.0);
     let study = study_file(
         dir.path(),
         "thrust.study.toml",
@@ -772,6 +773,11 @@ fn a_study_over_the_thrust_operator_equals_hyperbeam_run_by_name() {
             serde_json::from_slice(&std::fs::read(run_out.join("summary.json")).expect("summary"))
                 .expect("JSON");
         assert_row_is_summary(row, &summary);
+        let (critical, divergence) = (
+            number(&row["stiffness_critical_mach"]).expect("K(1,1) <= 0 by Ma 6"),
+            number(&row["divergence_mach"]).expect("divergence by Ma 6"),
+        );
+        assert!(critical < divergence, "{critical} vs {divergence}");
         growth.push(row["final_log_growth"].clone());
     }
     // The operators give different runs, so a case run with the wrong one would show.
@@ -859,6 +865,25 @@ fn bad_studies_exit_2_naming_the_key_and_write_nothing() {
         );
         assert!(!out.exists(), "{body}: wrote {}", out.display());
     }
+    // `--jobs 0` (a study that would run nothing, forever): refused before anything runs.
+    let good = study_file(
+        dir.path(),
+        "good.study.toml",
+        &grid("flight.accel_m_s2", "[200.0]"),
+    );
+    let out = dir.path().join("out-jobs0");
+    let o = hyperbeam(&[
+        "study",
+        good.to_str().expect("test input"),
+        "--out",
+        out.to_str().expect("test input"),
+        "--jobs",
+        "0",
+    ]);
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "--jobs 0: {stderr}");
+    assert!(stderr.contains("--jobs 0: must be an integer >= 1"), "{stderr}");
+    assert!(!out.exists(), "--jobs 0 wrote {}", out.display());
     // A study whose scenario is missing.
     let study = dir.path().join("missing.study.toml");
     std::fs::write(

@@ -50,7 +50,7 @@
 //!
 //! ## Rerun entities (timeline `flight_time`)
 //!
-//! - `/flight/{speed_m_s, accel_m_s2, mach, altitude_m, distance_m}`, `/flight/fuel_kg_m/<region>`,
+//! - `/flight/{speed_m_s, accel_m_s2, mach, altitude_m, distance_m, thrust_n, dynamic_pressure_pa}`, `/flight/fuel_kg_m/<region>`,
 //!   `/flight/temperature_k/{min, mean, max}` (Scalars), `/flight/temperature_profile_k` (BarChart over x);
 //! - `/response/{log_growth, growth_rate_1_s, worst_case_log_growth}`, `/response/q`, `/response/q_dot` (one series per coordinate);
 //! - `/modes/<m>/{frequency_hz, undamped_hz, diagonal_hz, growth_rate_1_s, damping_ratio, match_quality}`;
