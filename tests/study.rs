@@ -231,7 +231,22 @@ record = "summary"
         .map(|f| f.path.rsplit('/').next().expect("test input"))
         .collect();
     assert_eq!(names, ["base.toml", "ma2.csv", "ma4.csv", "x51a.toml"]);
-    assert!(manifest.files.iter().all(|f| f.sha256.len() == 64));
+    // Each file's hash against coreutils' sha256sum of the file on disk (a hash of the wrong
+    // bytes, or of nothing, would pass a length check).
+    for f in &manifest.files {
+        let o = Command::new("sha256sum")
+            .arg(&f.path)
+            .output()
+            .expect("sha256sum");
+        assert!(o.status.success(), "sha256sum {}", f.path);
+        let independent = text(&o.stdout);
+        assert_eq!(
+            independent.split_whitespace().next(),
+            Some(f.sha256.as_str()),
+            "{}",
+            f.path
+        );
+    }
 }
 
 /// A sampled study over a scenario key and a vehicle key.
@@ -882,7 +897,10 @@ fn bad_studies_exit_2_naming_the_key_and_write_nothing() {
     ]);
     let stderr = text(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "--jobs 0: {stderr}");
-    assert!(stderr.contains("--jobs 0: must be an integer >= 1"), "{stderr}");
+    assert!(
+        stderr.contains("--jobs 0: must be an integer >= 1"),
+        "{stderr}"
+    );
     assert!(!out.exists(), "--jobs 0 wrote {}", out.display());
     // A study whose scenario is missing.
     let study = dir.path().join("missing.study.toml");
