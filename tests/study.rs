@@ -822,6 +822,27 @@ fn a_sampled_integer_key_takes_whole_values() {
         .iter()
         .map(|m| m.parse().expect("an integer"))
         .collect();
+    // The unrounded draws: the same method, seed and distribution on a float key (a case's draw
+    // depends only on the seed, the case and the parameter's place), here the burn rate.
+    let raw_study = study_file(
+        dir.path(),
+        "raw.study.toml",
+        "[sampling]\nmethod = \"latin_hypercube\"\nsamples = 4\n[[parameter]]\nkey = \"flight.burn[0].rate_kg_m_s\"\ndistribution = { uniform = [2.0, 7.0] }\n",
+    );
+    let raw_out = dir.path().join("raw");
+    run_study(&raw_study, &raw_out);
+    let raw: Vec<f64> = csv_rows(&raw_out.join("cases.csv"))
+        .iter()
+        .map(|r| r["flight.burn[0].rate_kg_m_s"].parse().expect("a number"))
+        .collect();
+    // Rounded to the nearest, not floored or ceiled: each case's modes is round(draw), and the
+    // draws include one whose floor and one whose ceiling differ from it (else this could pass
+    // with either).
+    for (m, x) in whole.iter().zip(&raw) {
+        assert_eq!(*m, x.round() as i64, "draw {x}: {modes:?}");
+    }
+    assert!(raw.iter().any(|x| x.round() != x.floor()), "{raw:?}");
+    assert!(raw.iter().any(|x| x.round() != x.ceil()), "{raw:?}");
     whole.sort_unstable();
     assert!(whole.iter().all(|m| (2..=7).contains(m)), "{modes:?}");
     assert!(whole[0] <= 3 && whole[3] >= 6, "{modes:?}");
