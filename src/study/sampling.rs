@@ -174,6 +174,38 @@ mod tests {
         assert!((normal_quantile(0.975) - 1.959_963_984_540_054).abs() < 1e-14);
     }
 
+    /// Defect guarded: a distribution's shape wrong while its range checks pass (the normal's
+    /// std or mean misplaced, the log-uniform's geometric midpoint taken arithmetically). Their
+    /// quantiles at closed-form points: the normal's at Φ(±1) and Φ(2) (Abramowitz & Stegun
+    /// Table 26.1: 0.841344746068543, 0.977249868051821), the log-uniform's median √(lo·hi) and
+    /// quartiles lo^¾hi^¼, lo^¼hi^¾.
+    #[test]
+    fn normal_and_log_uniform_quantiles_have_their_shapes() {
+        use super::super::spec::Distribution;
+        let normal = Distribution::Normal {
+            mean: 200.0,
+            std: 15.0,
+        };
+        for (u, z) in [
+            (0.5, 0.0),
+            (0.841344746068543, 1.0),
+            (1.0 - 0.841344746068543, -1.0),
+            (0.977249868051821, 2.0),
+        ] {
+            let x = normal.quantile(u);
+            assert!((x - (200.0 + 15.0 * z)).abs() < 1e-9, "u = {u}: {x}");
+        }
+        let log = Distribution::LogUniform([1e-3, 10.0]);
+        let (lo, hi) = (1e-3_f64, 10.0_f64);
+        for (u, x) in [
+            (0.5, (lo * hi).sqrt()),
+            (0.25, lo.powf(0.75) * hi.powf(0.25)),
+            (0.75, lo.powf(0.25) * hi.powf(0.75)),
+        ] {
+            assert!((log.quantile(u) / x - 1.0).abs() < 1e-12, "u = {u}");
+        }
+    }
+
     #[test]
     fn permutation_is_a_bijection() {
         for n in [1u64, 2, 3, 7, 64, 100, 1000] {
