@@ -206,6 +206,38 @@ mod tests {
         }
     }
 
+    /// Defect guarded: one stratum order for all parameters (the parameters then move
+    /// together: a sample on the diagonal), or the seed ignored. For each sampled method, two
+    /// parameters of one seed must not draw the same sequence, nor one parameter under two
+    /// seeds; and (Latin hypercube) the pairs of strata must not all lie on one diagonal.
+    #[test]
+    fn each_parameter_and_each_seed_draws_its_own_sequence() {
+        let n = 64;
+        type Draw = fn(u64, u64, u64) -> f64;
+        let lhs: Draw = |seed, i, j| latin_hypercube(seed, i, j, 64);
+        for (name, draw) in [
+            ("random", uniform as Draw),
+            ("latin_hypercube", lhs),
+            ("sobol", sobol),
+        ] {
+            let column =
+                |seed: u64, j: u64| -> Vec<f64> { (0..n).map(|i| draw(seed, i, j)).collect() };
+            assert_ne!(
+                column(1, 0),
+                column(1, 1),
+                "{name}: parameters 0 and 1 draw alike"
+            );
+            assert_ne!(column(1, 0), column(2, 0), "{name}: the seed is ignored");
+        }
+        let stratum = |i, j| (latin_hypercube(1, i, j, n) * n as f64).floor() as i64;
+        let offsets: std::collections::BTreeSet<i64> =
+            (0..n).map(|i| stratum(i, 1) - stratum(i, 0)).collect();
+        assert!(
+            offsets.len() > 8,
+            "the strata of 0 and 1 move together: {offsets:?}"
+        );
+    }
+
     #[test]
     fn permutation_is_a_bijection() {
         for n in [1u64, 2, 3, 7, 64, 100, 1000] {
