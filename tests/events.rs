@@ -473,7 +473,9 @@ fn us76_atmosphere_sets_mach_in_the_run() {
             s.mach,
             s.speed_m_s / A_20KM
         );
-        for (got, want) in s.thermal_weights.iter().zip(high.weights(s.t_s)) {
+        let want = high.weights(s.t_s);
+        assert_eq!(s.thermal_weights.len(), want.len(), "one weight per shape");
+        for (got, want) in s.thermal_weights.iter().zip(want) {
             worst_weight = worst_weight.max((got - want).abs());
         }
     }
