@@ -260,6 +260,7 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
     let bar = progress_bar(options.progress, total - resumed as usize);
     let next = AtomicUsize::new(0);
     let mut failure: Option<anyhow::Error> = None;
+    let tracking = options.tracking();
     std::thread::scope(|scope| {
         let (sender, receiver) = mpsc::channel::<Result<CaseRow>>();
         for _ in 0..options.jobs.max(1) {
@@ -279,7 +280,7 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
                         plan,
                         case,
                         &layout.dir,
-                        (options.fault, options.tracking()),
+                        (options.fault, tracking),
                         &stop.cancel_runs,
                     );
                     if sender.send(row).is_err() {

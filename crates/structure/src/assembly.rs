@@ -147,8 +147,6 @@ pub struct StructuralModel {
     softening: Softening,
     /// ∫₀ˡρ of each density component (kg, per kg/m of fuel for a region).
     component_mass_kg: Vec<f64>,
-    /// Whether piston-theory coefficients are present.
-    piston_theory: bool,
     /// Boundary matrices [φᵢφⱼ] at x = l and at x = 0.
     ends: [DMatrix<f64>; 2],
 }
@@ -183,7 +181,6 @@ impl StructuralModel {
             coefficients: Coefficients::default(),
             softening: Softening::default(),
             component_mass_kg: Vec::new(),
-            piston_theory: switches.aerodynamics == Aerodynamics::PistonTheory,
             ends: [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)],
         };
         let rule = model.rule();
@@ -211,7 +208,7 @@ impl StructuralModel {
             &ctx,
             &mut coefficients,
         );
-        if model.piston_theory {
+        if model.has_aerodynamics() {
             aerodynamic::add(
                 &ctx,
                 &aerodynamic::widths(vehicle, &rule.points),
@@ -395,7 +392,7 @@ impl StructuralModel {
             speed_squared: v * v,
             accel_m_s2: load.accel_m_s2,
             thermal_weights: &load.thermal_weights,
-            piston: if self.piston_theory {
+            piston: if self.has_aerodynamics() {
                 PistonFactors::at(load)
             } else {
                 PistonFactors::default()
@@ -405,7 +402,7 @@ impl StructuralModel {
 
     /// Whether the model carries the piston-theory load (and so reads the load's altitude).
     pub fn has_aerodynamics(&self) -> bool {
-        self.piston_theory
+        self.switches.aerodynamics == Aerodynamics::PistonTheory
     }
 
     /// The thrust, the dynamic pressure and q/β at `load`.
@@ -549,7 +546,7 @@ impl StructuralModel {
         let mut coefficients = Coefficients::default();
         thermal::add_elastic(&ctx, &ei, &mut coefficients);
         self.density_terms(&ctx, &field, 0, &mut coefficients);
-        if self.piston_theory {
+        if self.has_aerodynamics() {
             aerodynamic::add(
                 &ctx,
                 &aerodynamic::widths(v, &rule.points),

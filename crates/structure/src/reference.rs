@@ -1,6 +1,8 @@
 //! Reference problems shared by tests, benches and examples.
 
-use crate::assembly::{LoadState, TemperatureProfile};
+use crate::assembly::{LoadState, StructuralModel, TemperatureProfile};
+use crate::basis::BasisKind;
+use crate::model::{Aerodynamics, ModelConfig, Preset, ThrustModel};
 use crate::vehicle::Vehicle;
 use std::path::Path;
 use std::sync::Arc;
@@ -25,6 +27,25 @@ section = { shape = "square_tube", side_m = 1.0, wall_m = 0.5 }
 "#;
     Vehicle::from_toml_str(text, Path::new("reference::uniform_beam"))
         .expect("valid reference vehicle")
+}
+
+/// [`uniform_beam`] (width 1) with `modes` elastic modes, the transport terms off
+/// (`body_frame`), and the given basis, thrust operator and aerodynamic load: the loads'
+/// reference problems (Beal's flexible missile, the piston-theory strip; docs/model.md §3.8–3.9).
+pub fn uniform_loaded_model(
+    basis: BasisKind,
+    thrust: ThrustModel,
+    aerodynamics: Aerodynamics,
+    modes: usize,
+) -> StructuralModel {
+    let config = ModelConfig {
+        basis,
+        preset: Preset::BodyFrame,
+        thrust,
+        aerodynamics,
+        ..Default::default()
+    };
+    StructuralModel::new(&uniform_beam(), config.switches(), modes, Vec::new())
 }
 
 /// The reconstructed Ma 2 and Ma 4 temperature rises from the docs/model.md §6 formula itself

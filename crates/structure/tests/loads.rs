@@ -6,26 +6,9 @@
 
 use nalgebra::{DMatrix, DVector};
 use structure::frozen::{LoadFindings, analyze_load, load_sweep};
-use structure::reference::uniform_beam;
+use structure::reference::{uniform_beam, uniform_loaded_model};
 use structure::terms::aerodynamic::PISTON_THEORY_MIN_MACH;
 use structure::*;
-
-/// A uniform free-free beam, EI = ρA = l = 1 (width b = 1), with `modes` elastic modes.
-fn uniform(
-    basis: BasisKind,
-    thrust: ThrustModel,
-    aero: Aerodynamics,
-    modes: usize,
-) -> StructuralModel {
-    let config = ModelConfig {
-        basis,
-        preset: Preset::BodyFrame,
-        thrust,
-        aerodynamics: aero,
-        ..Default::default()
-    };
-    StructuralModel::new(&uniform_beam(), config.switches(), modes, Vec::new())
-}
 
 /// v̇ alone (v = 0): the thrust's load on the uniform beam, T l²/EI = v̇ (m = 1).
 fn accel(a: f64) -> LoadState {
@@ -56,7 +39,7 @@ fn bisect(mut lo: f64, mut hi: f64, event: impl Fn(f64) -> bool) -> f64 {
 /// 0.03 % (109.703 at 10 modes, 1.2e-4 above).
 #[test]
 fn follower_thrust_flutters_at_beals_load_by_coalescence_of_modes_one_and_two() {
-    let model = uniform(
+    let model = uniform_loaded_model(
         BasisKind::Paper,
         ThrustModel::Follower,
         Aerodynamics::None,
@@ -105,7 +88,7 @@ fn follower_thrust_flutters_at_beals_load_by_coalescence_of_modes_one_and_two() 
 /// functions, any thrust > 0 diverges — through the sweep's own finding.
 #[test]
 fn dead_thrust_makes_the_rigid_pitch_diverge_for_any_thrust() {
-    let model = uniform(
+    let model = uniform_loaded_model(
         BasisKind::WithRigidModes,
         ThrustModel::Dead,
         Aerodynamics::None,
@@ -142,7 +125,7 @@ fn dead_thrust_makes_the_rigid_pitch_diverge_for_any_thrust() {
 fn paper_thrust_is_follower_plus_transport_and_follower_is_dead_plus_the_end_term() {
     let a = 3.0;
     let k = |thrust| {
-        let m = uniform(BasisKind::WithRigidModes, thrust, Aerodynamics::None, 8);
+        let m = uniform_loaded_model(BasisKind::WithRigidModes, thrust, Aerodynamics::None, 8);
         m.assemble(&accel(a)).stiffness - m.assemble(&accel(0.0)).stiffness
     };
     let (paper, follower, dead) = (
@@ -150,7 +133,7 @@ fn paper_thrust_is_follower_plus_transport_and_follower_is_dead_plus_the_end_ter
         k(ThrustModel::Follower),
         k(ThrustModel::Dead),
     );
-    let basis = uniform(
+    let basis = uniform_loaded_model(
         BasisKind::WithRigidModes,
         ThrustModel::Paper,
         Aerodynamics::None,
@@ -219,13 +202,13 @@ fn flying(v: f64, mach: f64) -> LoadState {
 #[test]
 fn piston_theory_matrices_are_the_virtual_work_of_the_face_pressures() {
     let (v, mach) = (1500.0, 4.5);
-    let on = uniform(
+    let on = uniform_loaded_model(
         BasisKind::WithRigidModes,
         ThrustModel::Paper,
         Aerodynamics::PistonTheory,
         6,
     );
-    let off = uniform(
+    let off = uniform_loaded_model(
         BasisKind::WithRigidModes,
         ThrustModel::Paper,
         Aerodynamics::None,

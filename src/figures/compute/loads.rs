@@ -4,11 +4,9 @@
 
 use anyhow::Result;
 use structure::frozen::analyze_load;
-use structure::reference::uniform_beam;
+use structure::reference::uniform_loaded_model;
 use structure::terms::aerodynamic::PistonFactors;
-use structure::{
-    Aerodynamics, BasisKind, LoadState, ModelConfig, Preset, StructuralModel, ThrustModel,
-};
+use structure::{Aerodynamics, BasisKind, LoadState, ThrustModel};
 
 /// The mode counts of the convergence tables.
 pub const LOAD_MODES: [usize; 5] = [4, 6, 8, 10, 14];
@@ -36,22 +34,6 @@ pub struct LoadChecks {
     pub dead_diverges: bool,
 }
 
-fn uniform(
-    basis: BasisKind,
-    thrust: ThrustModel,
-    aerodynamics: Aerodynamics,
-    modes: usize,
-) -> StructuralModel {
-    let config = ModelConfig {
-        basis,
-        preset: Preset::BodyFrame,
-        thrust,
-        aerodynamics,
-        ..Default::default()
-    };
-    StructuralModel::new(&uniform_beam(), config.switches(), modes, Vec::new())
-}
-
 /// The first point of [lo, hi] where `event` holds, to 1e-10 of hi.
 fn bisect(mut lo: f64, mut hi: f64, event: impl Fn(f64) -> Result<bool>) -> Result<f64> {
     while hi - lo > 1e-10 * hi {
@@ -70,7 +52,7 @@ pub fn load_checks() -> Result<LoadChecks> {
     let mut beal = Vec::new();
     let mut strip = Vec::new();
     for modes in LOAD_MODES {
-        let model = uniform(
+        let model = uniform_loaded_model(
             BasisKind::Paper,
             ThrustModel::Follower,
             Aerodynamics::None,
@@ -84,7 +66,7 @@ pub fn load_checks() -> Result<LoadChecks> {
             Ok(analyze_load(&model, &load, 0.0)?.undamped_coalesced())
         })?;
         beal.push(AtModes { modes, value });
-        let model = uniform(
+        let model = uniform_loaded_model(
             BasisKind::Paper,
             ThrustModel::Paper,
             Aerodynamics::PistonTheory,
@@ -103,7 +85,7 @@ pub fn load_checks() -> Result<LoadChecks> {
             value: 4.0 * PistonFactors::at(&at(v)).q_over_beta_pa,
         });
     }
-    let model = uniform(
+    let model = uniform_loaded_model(
         BasisKind::WithRigidModes,
         ThrustModel::Dead,
         Aerodynamics::None,
