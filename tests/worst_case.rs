@@ -4,11 +4,13 @@
 
 mod common;
 
-use common::{root, run_collect, scenario_file};
+use common::{Collect, root, run_collect, scenario_file};
 use hyperbeam::scenario::Scenario;
 use nalgebra::{DMatrix, DVector};
-use structure::LoadState;
-use structure::simulation::{InitialState, IntegratorKind, RunStatus};
+use std::sync::atomic::AtomicBool;
+use structure::observer::EventKind;
+use structure::simulation::{InitialState, IntegratorKind, RunStatus, RunSummary, Simulation};
+use structure::{FaultKind, InjectedFault, LoadState};
 
 /// Constant speed Ma 1 (v = 340 m/s, v̇ = 0, no burn, no heating): A is constant, non-normal
 /// and has growing modes.
@@ -25,6 +27,24 @@ modes = 6
 
 fn boost() -> Scenario {
     Scenario::load(&root().join("scenarios/x51a-boost-ma6.toml")).expect("boost scenario")
+}
+
+/// The boost cut at `until_s`, with an injected fault, keeping samples and events.
+fn run_faulted(
+    scenario: &Scenario,
+    until_s: f64,
+    fault: Option<InjectedFault>,
+    tweak: impl Fn(&mut structure::simulation::AnalysisConfig),
+) -> (RunSummary, Collect) {
+    let mut config = scenario.file.analysis.clone();
+    tweak(&mut config);
+    let flight = scenario.flight.clone().with_end_s(until_s);
+    let model = scenario.model(Some(config.modes));
+    let mut collect = Collect::default();
+    let summary = Simulation::new(&model, &flight, &config)
+        .fault(fault)
+        .run(&mut collect, &AtomicBool::new(false));
+    (summary, collect)
 }
 
 /// For constant A, Φ(t, 0) = exp(A_z t) exactly, so G(t) = ln ‖exp(A_z t)‖₂. A_z is built here
@@ -77,13 +97,15 @@ fn constant_system_worst_case_is_the_norm_of_the_exponential() {
         );
     }
     assert!(worst < 1e-9, "G vs ln‖exp(A t)‖₂: {worst:e}");
+    // The summary's final G is the closed form at the end, not only the last sample's G.
     let found = summary.worst_case.as_ref().expect("worst case");
-    assert_eq!(
-        found.final_log_growth,
-        samples
-            .last()
-            .and_then(|s| s.worst_case_log_growth)
-            .expect("G")
+    let t_end = samples.last().expect("samples").t_s;
+    assert_eq!(t_end, summary.t_end_s);
+    let exact_end = (&a_z * t_end).exp().singular_values().max().ln();
+    assert!(
+        (found.final_log_growth - exact_end).abs() < 1e-9,
+        "final G {} vs ln‖exp(A t_end)‖₂ = {exact_end}",
+        found.final_log_growth
     );
     assert!(found.final_log_growth > summary.final_log_growth);
 }
@@ -112,10 +134,11 @@ fn no_initial_state_grows_more_than_g_and_the_optimal_one_reaches_it() {
         assert!(s.log_growth <= g_max + 1e-9, "g ≤ G at {}", s.t_s);
     }
 
-    let (reference, reference_samples) = run_collect(&scenario, Some(0.2), |c| {
+    let (reference, reference_samples) = run_collect(&scenario, until, |c| {
         c.integrator = IntegratorKind::Reference;
     });
     assert_eq!(reference.status, RunStatus::Completed);
+    assert_eq!(fast_samples.len(), reference_samples.len());
     let worst = fast_samples
         .iter()
         .zip(&reference_samples)
@@ -197,4 +220,106 @@ fn without_the_worst_case_g_is_unchanged() {
         assert_eq!(a.log_growth, b.log_growth, "g at {}", a.t_s);
         assert_eq!(a.q, b.q);
     }
+}
+
+/// The worst-case onset is interpolated between output samples: at 200 m/s² from rest, the
+/// Mach reported with it is the flight's at that time (v̇ t / a, within the rounding of the
+/// interpolation), one `WorstCaseOnset` event carries the same time and Mach, and it lies
+/// strictly inside the sample interval that crossed the threshold (not at its end).
+#[test]
+fn the_worst_case_onset_is_an_interpolated_instant_with_its_event() {
+    let scenario = boost();
+    let (summary, collected) = run_faulted(&scenario, 0.6, None, |_| {});
+    assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
+    let onset = summary
+        .worst_case
+        .as_ref()
+        .and_then(|w| w.onset)
+        .expect("G reaches ln 1000 before 0.6 s");
+    let samples = &collected.samples;
+    let after = samples
+        .iter()
+        .position(|s| s.t_s >= onset.time_s)
+        .expect("a sample after the onset");
+    let (before, at) = (&samples[after - 1], &samples[after]);
+    assert!(
+        before.t_s < onset.time_s && onset.time_s < at.t_s,
+        "onset {} strictly inside ({}, {}]",
+        onset.time_s,
+        before.t_s,
+        at.t_s
+    );
+    let threshold = scenario.file.analysis.onset_threshold.ln();
+    let (g0, g1) = (
+        before.worst_case_log_growth.expect("G"),
+        at.worst_case_log_growth.expect("G"),
+    );
+    assert!(
+        g0 < threshold && threshold <= g1,
+        "{g0} < {threshold} <= {g1}"
+    );
+    let linear = before.t_s + (threshold - g0) / (g1 - g0) * (at.t_s - before.t_s);
+    assert!(
+        (onset.time_s - linear).abs() < 1e-12,
+        "{} vs {linear}",
+        onset.time_s
+    );
+    let mach =
+        before.mach + (onset.time_s - before.t_s) / (at.t_s - before.t_s) * (at.mach - before.mach);
+    assert!(
+        (onset.mach - mach).abs() < 1e-9,
+        "Mach {} vs {mach}",
+        onset.mach
+    );
+    assert!(
+        (onset.speed_m_s - 200.0 * onset.time_s).abs() < 1e-6,
+        "v {}",
+        onset.speed_m_s
+    );
+    let events: Vec<_> = collected
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::WorstCaseOnset)
+        .collect();
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(events[0].t_s, onset.time_s);
+    assert_eq!(events[0].mach, onset.mach);
+    let found = summary.worst_case.as_ref().expect("worst case");
+    assert_eq!(
+        found.initial_state_time_s, at.t_s,
+        "the state is for the sample after the onset"
+    );
+}
+
+/// Every interval on the fast integrator's Magnus fallback (the eigenframe declared
+/// ill-conditioned from t = 0 by an injected fault): g and G still follow the reference
+/// integrator to 1e-4 over 0.3 s of the boost, as the eigenframe does. Guards Φ's propagation
+/// in Magnus (without it G stays near 0 while g grows to 3).
+#[test]
+fn the_magnus_fallback_propagates_the_transition_matrix() {
+    let scenario = boost();
+    let fault = Some(InjectedFault {
+        kind: FaultKind::IllConditionedFrame,
+        from_s: 0.0,
+    });
+    let (magnus, on_magnus) = run_faulted(&scenario, 0.3, fault, |_| {});
+    assert_eq!(magnus.status, RunStatus::Completed, "{:?}", magnus.error);
+    let (_, reference) = run_faulted(&scenario, 0.3, None, |c| {
+        c.integrator = IntegratorKind::Reference;
+    });
+    assert_eq!(on_magnus.samples.len(), reference.samples.len());
+    let (mut worst_g, mut worst_big_g) = (0.0_f64, 0.0_f64);
+    for (a, b) in on_magnus.samples.iter().zip(&reference.samples) {
+        assert_eq!(a.t_s, b.t_s);
+        worst_g = worst_g.max((a.log_growth - b.log_growth).abs());
+        worst_big_g = worst_big_g
+            .max((a.worst_case_log_growth.expect("G") - b.worst_case_log_growth.expect("G")).abs());
+    }
+    let last = on_magnus.samples.last().expect("samples");
+    assert!(
+        last.worst_case_log_growth.expect("G") > 1.0,
+        "G grows: {last:?}"
+    );
+    assert!(worst_g < 1e-4, "Magnus vs reference g: {worst_g:e}");
+    assert!(worst_big_g < 1e-4, "Magnus vs reference G: {worst_big_g:e}");
 }

@@ -4,7 +4,7 @@
 use hyperbeam::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
-use structure::observer::{FlightObserver, ObserverError, ResponseSample};
+use structure::observer::{FlightObserver, ObserverError, ResponseSample, RunEvent};
 use structure::simulation::{AnalysisConfig, RunSummary, Simulation};
 
 /// Repository root.
@@ -36,6 +36,7 @@ pub struct Sample {
 #[derive(Default)]
 pub struct Collect {
     pub samples: Vec<Sample>,
+    pub events: Vec<RunEvent>,
 }
 
 impl FlightObserver for Collect {
@@ -49,6 +50,11 @@ impl FlightObserver for Collect {
             q_dot: s.q_dot.to_vec(),
             mach: s.flight.mach,
         });
+        Ok(())
+    }
+
+    fn event(&mut self, event: &RunEvent) -> Result<(), ObserverError> {
+        self.events.push(event.clone());
         Ok(())
     }
 }
@@ -125,6 +131,25 @@ pub fn rerun_rrd_verify(venv: &Path, path: &Path) {
 pub fn wait_for(what: &str, limit: std::time::Duration, mut condition: impl FnMut() -> bool) {
     let start = std::time::Instant::now();
     while !condition() {
+        assert!(start.elapsed() < limit, "gave up waiting for {what}");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Polls `condition` every 20 ms while `child` runs; panics if the child exits first (the
+/// state waited for can no longer come) or after `limit` (a hang).
+pub fn wait_while_running(
+    child: &mut std::process::Child,
+    what: &str,
+    limit: std::time::Duration,
+    mut condition: impl FnMut() -> bool,
+) {
+    let start = std::time::Instant::now();
+    while !condition() {
+        if let Some(status) = child.try_wait().expect("try_wait") {
+            assert!(condition(), "the process ended ({status}) before {what}");
+            return;
+        }
         assert!(start.elapsed() < limit, "gave up waiting for {what}");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }

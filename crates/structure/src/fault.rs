@@ -19,6 +19,9 @@ pub enum FaultKind {
     /// A_z(t) is multiplied by 10¹⁵ (a suddenly stiff system): both integrators shrink the step
     /// until it underflows.
     Stiff,
+    /// The fast integrator's eigenframe is taken as ill-conditioned, so every interval from then
+    /// on goes to its Magnus fallback (the run itself is meant to succeed).
+    IllConditionedFrame,
 }
 
 /// A fault and the flight time it starts at.
@@ -44,7 +47,7 @@ impl FromStr for InjectedFault {
     type Err = String;
 
     fn from_str(text: &str) -> Result<Self, String> {
-        let expected = "expected `<kind>@<t_s>` with kind nonfinite, eigen or stiff and t_s ≥ 0, \
+        let expected = "expected `<kind>@<t_s>` with kind nonfinite, eigen, stiff or frame and t_s ≥ 0, \
                         e.g. `nonfinite@0.25`";
         let (kind, t) = text
             .split_once('@')
@@ -53,6 +56,7 @@ impl FromStr for InjectedFault {
             "nonfinite" => FaultKind::NonFinite,
             "eigen" => FaultKind::EigenSolve,
             "stiff" => FaultKind::Stiff,
+            "frame" => FaultKind::IllConditionedFrame,
             _ => return Err(format!("`{text}`: unknown kind `{kind}`; {expected}")),
         };
         match t.trim().parse::<f64>() {
@@ -68,6 +72,7 @@ impl fmt::Display for InjectedFault {
             FaultKind::NonFinite => "nonfinite",
             FaultKind::EigenSolve => "eigen",
             FaultKind::Stiff => "stiff",
+            FaultKind::IllConditionedFrame => "frame",
         };
         write!(f, "{kind}@{}", self.from_s)
     }
@@ -79,7 +84,7 @@ mod tests {
 
     #[test]
     fn parses_and_prints() {
-        for text in ["nonfinite@0.25", "eigen@0", "stiff@3.5"] {
+        for text in ["nonfinite@0.25", "eigen@0", "stiff@3.5", "frame@0.1"] {
             let fault: InjectedFault = text.parse().expect("valid");
             assert_eq!(fault.to_string(), text);
         }

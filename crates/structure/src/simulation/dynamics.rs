@@ -45,6 +45,11 @@ impl<'a> Dynamics<'a> {
         }
     }
 
+    /// The injected fault `kind` is active at `t`.
+    pub(super) fn fault_hits(&self, kind: FaultKind, t: f64) -> bool {
+        InjectedFault::hits(self.fault.as_ref(), kind, t)
+    }
+
     /// Size of z (2n).
     pub(super) fn state_size(&self) -> usize {
         2 * self.omega0.len()

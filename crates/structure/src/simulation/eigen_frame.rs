@@ -34,6 +34,7 @@ use super::worst_case::{Propagator, normalise};
 use crate::dense::gemm;
 use crate::eigenbasis::{Eigenbasis, one_norm};
 use crate::error::StructureError;
+use crate::fault::FaultKind;
 use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;
@@ -251,7 +252,7 @@ impl EigenFrame {
         dynamics.state_matrix(c, &mut self.a_mid)?;
         dynamics.state_matrix(s1, &mut self.a_end)?;
         self.a_end_time = Some(s1);
-        if !self.renew_basis(c, h) {
+        if dynamics.fault_hits(FaultKind::IllConditionedFrame, c) || !self.renew_basis(c, h) {
             return Ok(FrameStep::IllConditioned);
         }
         let (f, basis) = (&mut self.frame, self.basis.as_ref().expect("renewed"));

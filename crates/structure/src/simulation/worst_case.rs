@@ -313,4 +313,107 @@ mod tests {
         assert!(p.log_growth().abs() < 1e-15);
         assert!(p.growth_exponents_1_s(1.0).iter().all(|e| e.abs() < 1e-15));
     }
+
+    /// The subspace iteration's start pair lies almost in the third and fourth singular
+    /// directions (1e-3 of the first mixed in) and σ₁..σ₄ are within 4e-4 of each other, so 64
+    /// steps do not reach σ₁ (the Ritz value creeps at (σ₁/σ₃)² per step); `log_growth` then
+    /// takes σ_max from the SVD. Guards the fallback: without it G is about ln σ₃, 2e-4 low.
+    #[test]
+    fn log_growth_falls_back_to_the_svd_when_the_subspace_iteration_stalls() {
+        let sigma = [1.0, 0.9999, 0.9998, 0.9997, 0.5, 0.1];
+        let stalled = || {
+            let (mut p, v) = known(&sigma, 0x53);
+            let tilt = |j: usize| (v.column(j) + v.column(0) * 1e-3).normalize();
+            p.leading = tilt(2);
+            p.second = tilt(3);
+            p.second
+                .axpy(-p.leading.dot(&p.second), &p.leading.clone(), 1.0);
+            p.second.normalize_mut();
+            p
+        };
+        let (sigma2, steps) = stalled().subspace_iteration();
+        assert!(
+            steps.is_none(),
+            "the iteration must stall for this test: {steps:?}"
+        );
+        assert!(0.5 * sigma2.ln() < -1e-4, "and be short of σ₁: {sigma2}");
+        let g = stalled().log_growth();
+        assert!(g.abs() < 1e-12, "G = ln σ₁ = 0, got {g:e}");
+    }
+
+    /// The optimal initial state is a unit vector whose largest component is positive (the
+    /// SVD's sign is arbitrary): over eight random Φ, some of whose singular vectors the SVD
+    /// returns with the other sign.
+    #[test]
+    fn the_optimal_initial_state_has_its_largest_component_positive() {
+        for seed in 0..8 {
+            let (p, _) = known(&[3.0, 2.0, 1.0, 0.5], 0x60 + seed);
+            let state = p.leading().initial_state;
+            let norm: f64 = state.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!((norm - 1.0).abs() < 1e-12, "seed {seed}: |z(0)| = {norm}");
+            let largest = state
+                .iter()
+                .copied()
+                .fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
+            assert!(largest > 0.0, "seed {seed}: largest component {largest}");
+        }
+    }
+
+    /// G = ln √n + ln(1/√n) + shift for the identity Φ with its log scale moved by `shift`.
+    fn worst_case_at(worst: &mut WorstCase, t: f64, g: f64) -> Option<f64> {
+        let n = worst.propagator.phi.nrows() as f64;
+        worst.propagator.log_scale = n.sqrt().ln() + g;
+        let (found, onset) = worst.sample(t);
+        assert!((found - g).abs() < 1e-12, "G at {t}: {found} vs {g}");
+        onset
+    }
+
+    /// G crosses the threshold (ln 1000) between two samples: the onset is interpolated
+    /// linearly, once; the optimal state is for the sample at or after it, and the growth
+    /// exponents are ln σᵢ/t at the end. Guards the interpolation (the crossing is a quarter of
+    /// the way, not at the later sample), the single onset, and the time the state is for.
+    #[test]
+    fn the_onset_is_interpolated_between_samples_and_the_state_is_for_the_next() {
+        let threshold = 1000_f64.ln();
+        let mut worst = WorstCase::new(4, threshold);
+        assert_eq!(worst_case_at(&mut worst, 0.0, 0.0), None);
+        assert_eq!(worst_case_at(&mut worst, 1.0, threshold - 1.0), None);
+        let onset = worst_case_at(&mut worst, 2.0, threshold + 3.0).expect("crossed");
+        assert!((onset - 1.25).abs() < 1e-12, "onset {onset}");
+        assert_eq!(worst_case_at(&mut worst, 3.0, threshold + 4.0), None);
+        let mut summary = WorstCaseSummary {
+            final_log_growth: 0.0,
+            onset: None,
+            initial_state: Vec::new(),
+            initial_state_time_s: 0.0,
+            growth_exponents_1_s: Vec::new(),
+        };
+        worst.finish(4.0, &mut summary);
+        assert_eq!(summary.initial_state_time_s, 2.0);
+        assert_eq!(summary.initial_state.len(), 4);
+        // Φ = e^{threshold + 4} I at the end: every exponent is (threshold + 4)/4.
+        assert_eq!(summary.growth_exponents_1_s.len(), 4);
+        for e in &summary.growth_exponents_1_s {
+            assert!((e - (threshold + 4.0) / 4.0).abs() < 1e-12, "{e}");
+        }
+    }
+
+    /// Without an onset the optimal state is for the end; an onset at the first sample is that
+    /// sample's time.
+    #[test]
+    fn without_an_onset_the_state_is_for_the_end() {
+        let mut never = WorstCase::new(2, 10.0);
+        assert_eq!(worst_case_at(&mut never, 0.5, 1.0), None);
+        let mut summary = WorstCaseSummary {
+            final_log_growth: 0.0,
+            onset: None,
+            initial_state: Vec::new(),
+            initial_state_time_s: 0.0,
+            growth_exponents_1_s: Vec::new(),
+        };
+        never.finish(7.5, &mut summary);
+        assert_eq!(summary.initial_state_time_s, 7.5);
+        let mut at_once = WorstCase::new(2, 1.0);
+        assert_eq!(worst_case_at(&mut at_once, 0.5, 2.0), Some(0.5));
+    }
 }
