@@ -1071,7 +1071,8 @@ fn connect_streams_the_run_to_a_live_server() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("start rerun");
-    common::wait_for(
+    common::wait_while_running(
+        &mut server,
         "the Rerun server to listen",
         std::time::Duration::from_secs(60),
         || std::net::TcpStream::connect(("127.0.0.1", port)).is_ok(),
@@ -1093,7 +1094,8 @@ fn connect_streams_the_run_to_a_live_server() {
     let summary = summary_json(&out_dir);
     // The server writes as it receives; the run has flushed to it before exiting.
     let mut listing = String::new();
-    common::wait_for(
+    common::wait_while_running(
+        &mut server,
         "the summary at the server",
         std::time::Duration::from_secs(60),
         || {

@@ -431,10 +431,9 @@ print(json.dumps(t.column("analysis.modes").to_pylist()))
     );
 }
 
-/// A 24-case study long enough to be stopped in the middle: boosts to Mach 5.9, 0.1–0.2 s a
-/// case, about 2.5 s in all on 2 cores (2026-12-18), past the first part file, which is
-/// written after 1 s (`PART_INTERVAL`). Shorter boosts (Mach 1.5: 0.7 s in all) finished
-/// before any part was written, and a test that waits for one never saw it.
+/// A 24-case study to stop in the middle: boosts to Mach 5.9, a tenth of a second or more a
+/// case. Run with `--part-interval-s 0`, each row reaches a part file as soon as its case ends,
+/// so the tests wait on the first part, not on a duration.
 fn long_study(dir: &Path) -> PathBuf {
     base_scenario(dir, 5.9);
     study_file(
@@ -473,11 +472,13 @@ fn a_killed_study_resumes_without_running_a_case_twice() {
             out.to_str().expect("test input"),
             "--jobs",
             "2",
+            "--part-interval-s",
+            "0",
         ])
         .stdout(std::process::Stdio::null())
         .spawn()
         .expect("spawn");
-    common::wait_for("a part file", Duration::from_secs(120), || {
+    common::wait_while_running(&mut child, "a part file", Duration::from_secs(120), || {
         !parts(&out).is_empty()
     });
     child.kill().expect("SIGKILL");
@@ -580,11 +581,13 @@ fn a_finished_row_reaches_a_part_while_a_slow_case_still_runs() {
             out.to_str().expect("utf-8"),
             "--jobs",
             "2",
+            "--part-interval-s",
+            "0",
         ])
         .stdout(std::process::Stdio::null())
         .spawn()
         .expect("spawn");
-    common::wait_for("a part", Duration::from_secs(120), || {
+    common::wait_while_running(&mut child, "a part", Duration::from_secs(120), || {
         !parts(&out).is_empty()
     });
     let m = manifest(&out);
@@ -605,7 +608,7 @@ fn sigint_stops_after_the_cases_in_flight_with_a_valid_partial_table() {
     let dir = tempfile::tempdir().expect("tempdir");
     let study = long_study(dir.path());
     let out = dir.path().join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
         .args([
             "study",
             study.to_str().expect("test input"),
@@ -613,12 +616,14 @@ fn sigint_stops_after_the_cases_in_flight_with_a_valid_partial_table() {
             out.to_str().expect("test input"),
             "--jobs",
             "2",
+            "--part-interval-s",
+            "0",
         ])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("spawn");
-    common::wait_for("a part file", Duration::from_secs(120), || {
+    common::wait_while_running(&mut child, "a part file", Duration::from_secs(120), || {
         !parts(&out).is_empty()
     });
     let kill = Command::new("kill")
@@ -943,4 +948,97 @@ fn bad_studies_exit_2_naming_the_key_and_write_nothing() {
         text(&o.stderr)
     );
     assert!(!dir.path().join("m").exists());
+}
+
+/// `study merge` refuses, with exit 2, a message naming the defect and nothing written, each
+/// way a set of shards can fail to be one whole study: a shard of another study (its hash), a
+/// shard of another split (its count), a shard not run to the end, and a table holding another
+/// slice's cases. Guards each refusal separately: the well-formed set merges.
+#[test]
+fn merge_refuses_shards_that_are_not_one_whole_study() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.5);
+    let study = study_file(
+        dir.path(),
+        "four.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [150.0, 200.0, 250.0, 300.0]\n",
+    );
+    let sharded = dir.path().join("sharded");
+    for shard in ["0/2", "1/2"] {
+        let o = hyperbeam(&[
+            "study",
+            study.to_str().expect("utf-8"),
+            "--out",
+            sharded.to_str().expect("utf-8"),
+            "--shard",
+            shard,
+            "--jobs",
+            "1",
+        ]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+    }
+    let copy = |name: &str| {
+        let to = dir.path().join(name);
+        std::fs::create_dir(&to).expect("mkdir");
+        for entry in std::fs::read_dir(&sharded).expect("list").flatten() {
+            if entry.path().is_file() {
+                std::fs::copy(entry.path(), to.join(entry.file_name())).expect("copy");
+            }
+        }
+        to
+    };
+    let edit_manifest = |dir: &Path, shard: &str, edit: &dyn Fn(&mut serde_json::Value)| {
+        let path = dir.join(format!("shard-{shard}.json"));
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).expect("read")).expect("json");
+        edit(&mut v);
+        std::fs::write(&path, serde_json::to_string_pretty(&v).expect("json")).expect("write");
+    };
+    let refused = |dir: &Path, expected: &str| {
+        let o = hyperbeam(&["study", "merge", dir.to_str().expect("utf-8")]);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains(expected),
+            "{expected}: {}",
+            text(&o.stderr)
+        );
+        for written in ["cases.parquet", "cases.csv", "study.json"] {
+            assert!(
+                !dir.join(written).exists(),
+                "{written} written by a refused merge"
+            );
+        }
+    };
+
+    let other_study = copy("other-study");
+    edit_manifest(&other_study, "1-of-2", &|v| {
+        v["study_sha256"] = "0".repeat(64).into()
+    });
+    refused(&other_study, "of another study");
+
+    let other_split = copy("other-split");
+    edit_manifest(&other_split, "1-of-2", &|v| v["shard"]["count"] = 3.into());
+    refused(&other_split, "the others are of");
+
+    let unfinished = copy("unfinished");
+    edit_manifest(&unfinished, "0-of-2", &|v| v["complete"] = false.into());
+    refused(&unfinished, "shard-0-of-2 is not complete");
+
+    let swapped = copy("swapped");
+    let (a, b) = (
+        swapped.join("shard-0-of-2.parquet"),
+        swapped.join("shard-1-of-2.parquet"),
+    );
+    let tmp = swapped.join("swap.tmp");
+    std::fs::rename(&a, &tmp).expect("swap");
+    std::fs::rename(&b, &a).expect("swap");
+    std::fs::rename(&tmp, &b).expect("swap");
+    refused(
+        &swapped,
+        "shard-0-of-2.parquet holds case 1 where case 0 should be",
+    );
+
+    let o = hyperbeam(&["study", "merge", sharded.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(csv_rows(&sharded.join("cases.csv")).len(), 4);
 }

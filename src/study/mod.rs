@@ -65,6 +65,18 @@ pub struct StudyRunArgs {
     /// Keep the rows already in --out and run only the missing (or interrupted) cases.
     #[arg(long)]
     pub resume: bool,
+    /// Longest a finished row waits before it is written to a part file (s); 0 writes every
+    /// row as soon as it arrives.
+    #[arg(long, default_value_t = 1.0, value_parser = part_interval_s)]
+    pub part_interval_s: f64,
+}
+
+/// A part interval: a finite number of seconds ≥ 0.
+fn part_interval_s(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s >= 0.0 => Ok(s),
+        _ => Err(format!("`{text}`: expected a number of seconds >= 0")),
+    }
 }
 
 impl StudyArgs {
@@ -98,6 +110,7 @@ impl StudyRunArgs {
             resume: self.resume,
             progress: std::io::stdout().is_terminal(),
             fault,
+            part_interval: std::time::Duration::from_secs_f64(self.part_interval_s),
         };
         let outcome = runner::run(&plan, &layout, &options, &STOP)?;
         let expected = shard.cases(plan.manifest.case_count).count();

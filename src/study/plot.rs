@@ -353,3 +353,155 @@ fn heat_map(
         size: (1400, 900),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ACCEL: &str = "flight.accel_m_s2";
+    const BURN: &str = "flight.burn[0].rate_kg_m_s";
+
+    fn manifest(seed: Option<u64>) -> Manifest {
+        serde_json::from_value(serde_json::json!({
+            "hyperbeam_version": "test",
+            "study_file": "grid.study.toml",
+            "study": { "description": "a grid" },
+            "study_text": "",
+            "case_count": 6,
+            "seed": seed,
+            "shard": null,
+            "parameters": [],
+            "files": [],
+            "study_sha256": "0",
+            "cases_in_table": 6,
+            "complete": true,
+        }))
+        .expect("manifest")
+    }
+
+    /// A row with `onset_time_s` = `onset` (None: the event did not happen).
+    fn row(case: u64, values: [f64; 2], status: CaseStatus, onset: Option<f64>) -> CaseRow {
+        let mut metrics = [None; METRICS.len()];
+        metrics[1] = onset;
+        CaseRow {
+            case,
+            values: values.to_vec(),
+            status,
+            error: None,
+            metrics,
+            steps: Some(10),
+            wall_s: Some(0.1),
+        }
+    }
+
+    /// A 3 × 2 grid, x = 1, 2, 4 and y = 10, 20: one case failed (with a value from before it
+    /// failed), one without an onset.
+    fn grid() -> Vec<CaseRow> {
+        use CaseStatus::{Completed, Failed};
+        vec![
+            row(0, [1.0, 10.0], Completed, Some(0.5)),
+            row(1, [2.0, 10.0], Completed, Some(0.6)),
+            row(2, [4.0, 10.0], Failed, Some(0.7)),
+            row(3, [1.0, 20.0], Completed, None),
+            row(4, [2.0, 20.0], Completed, Some(0.8)),
+            row(5, [4.0, 20.0], Completed, Some(0.9)),
+        ]
+    }
+
+    fn keys() -> Vec<String> {
+        vec![ACCEL.to_string(), BURN.to_string()]
+    }
+
+    /// Each case's cell spans the midpoints to its neighbours (the end cells as wide as their
+    /// inner halves); the failed case and the one without a value are blank; the note counts
+    /// them; the file name carries the column and both keys. Guards the axes, the blank cells
+    /// and the file names.
+    #[test]
+    fn a_heat_map_puts_each_case_in_its_cell_and_leaves_the_rest_blank() {
+        let figure =
+            heat_map(&manifest(None), &keys(), &grid(), 0, 1, "onset_time_s").expect("a grid");
+        assert_eq!(
+            figure.name,
+            "study-onset_time_s-flight_accel_m_s2-flight_burn_0__rate_kg_m_s"
+        );
+        assert_eq!(figure.title, "a grid");
+        let panel = &figure.panels[0];
+        assert_eq!((panel.x.start, panel.x.end), (0.5, 5.0));
+        assert_eq!((panel.y.start, panel.y.end), (5.0, 25.0));
+        assert_eq!(
+            (panel.x_desc.as_str(), panel.y_desc.as_str()),
+            (ACCEL, BURN)
+        );
+        let cells: Vec<_> = panel
+            .cells
+            .iter()
+            .map(|c| (c.x.start, c.x.end, c.y.start, c.y.end, c.value))
+            .collect();
+        assert_eq!(
+            cells,
+            [
+                (0.5, 1.5, 5.0, 15.0, 0.5),
+                (1.5, 3.0, 5.0, 15.0, 0.6),
+                (1.5, 3.0, 15.0, 25.0, 0.8),
+                (3.0, 5.0, 15.0, 25.0, 0.9),
+            ]
+        );
+        let (_, scale) = panel.coloured.as_ref().expect("a colour scale");
+        assert_eq!((scale.min, scale.max), (0.5, 0.9));
+        assert!(
+            figure.notes[0].starts_with("4 of 6 cases coloured"),
+            "{:?}",
+            figure.notes
+        );
+    }
+
+    /// A heat map is refused for a sampled study and when a third parameter varies.
+    #[test]
+    fn a_heat_map_needs_a_grid_over_exactly_its_two_keys() {
+        let sampled = heat_map(&manifest(Some(7)), &keys(), &grid(), 0, 1, "onset_time_s");
+        assert!(sampled.is_err_and(|e| e.contains("needs a grid study")));
+        let mut three = grid();
+        for (k, r) in three.iter_mut().enumerate() {
+            r.values.push(k as f64);
+        }
+        let mut keys = keys();
+        keys.push("flight.initial_speed_m_s".into());
+        let varying = heat_map(&manifest(None), &keys, &three, 0, 1, "onset_time_s");
+        assert!(varying.is_err_and(|e| e.contains("flight.initial_speed_m_s varies too")),);
+    }
+
+    /// Over one key of a grid: a line per value of the other key, its points sorted by x, the
+    /// blank cases left out; a sampled study gets dots. Guards the grouping and the counts.
+    #[test]
+    fn a_line_plot_draws_a_line_per_value_of_the_other_key() {
+        let mut rows = grid();
+        rows.swap(0, 1);
+        let figure = line_figure(&manifest(None), &keys(), &rows, 0, "onset_time_s", false);
+        assert_eq!(figure.name, "study-onset_time_s-flight_accel_m_s2");
+        let panel = &figure.panels[0];
+        let lines: Vec<_> = panel
+            .lines
+            .iter()
+            .map(|l| (l.label.clone(), l.points.clone()))
+            .collect();
+        assert_eq!(
+            lines,
+            [
+                (format!("{BURN} = 10"), vec![(1.0, 0.5), (2.0, 0.6)]),
+                (format!("{BURN} = 20"), vec![(2.0, 0.8), (4.0, 0.9)]),
+            ]
+        );
+        assert!(panel.dots.is_empty());
+        assert!(
+            figure.notes[0].starts_with("4 of 6 cases shown"),
+            "{:?}",
+            figure.notes
+        );
+        let dots = line_figure(&manifest(Some(1)), &keys(), &rows, 1, "onset_time_s", true);
+        let panel = &dots.panels[0];
+        assert!(panel.lines.is_empty());
+        let mut at: Vec<_> = panel.dots.iter().map(|d| d.at).collect();
+        at.sort_by(|a, b| a.1.total_cmp(&b.1));
+        assert_eq!(at, [(10.0, 0.5), (10.0, 0.6), (20.0, 0.8), (20.0, 0.9)]);
+    }
+}

@@ -23,10 +23,11 @@ use structure::InjectedFault;
 use structure::observer::Fanout;
 use structure::simulation::{Simulation, Tracking};
 
-/// A part is written when this many rows wait, when a row has waited `PART_INTERVAL`, at the
-/// first signal and at the end.
+/// A part is written when this many rows wait, when a row has waited
+/// [`RunOptions::part_interval`], at the first signal and at the end.
 const PART_ROWS: usize = 256;
-const PART_INTERVAL: Duration = Duration::from_secs(1);
+/// How often the collecting loop looks for a signal while no row waits.
+const IDLE_WAKE: Duration = Duration::from_secs(1);
 
 /// How to run the shard.
 pub struct RunOptions {
@@ -38,6 +39,8 @@ pub struct RunOptions {
     pub progress: bool,
     /// The testing hook's forced failure, for every case.
     pub fault: Option<InjectedFault>,
+    /// Longest a finished row waits for its part file (zero: none).
+    pub part_interval: Duration,
 }
 
 impl RunOptions {
@@ -293,8 +296,13 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
         let (mut batch, mut last_part, mut failed) = (Vec::new(), Instant::now(), 0);
         let mut stopping = false;
         loop {
-            // Rows wait at most PART_INTERVAL for their part, and none once a signal came.
-            let wait = PART_INTERVAL.saturating_sub(last_part.elapsed());
+            // Rows wait at most the part interval for their part, and none once a signal came;
+            // with none waiting, the loop wakes every IDLE_WAKE to see a signal.
+            let wait = if batch.is_empty() {
+                IDLE_WAKE
+            } else {
+                options.part_interval.saturating_sub(last_part.elapsed())
+            };
             let received = receiver.recv_timeout(wait);
             let closed = matches!(received, Err(mpsc::RecvTimeoutError::Disconnected));
             match received {
@@ -314,7 +322,7 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
             }
             let signalled = stop.requested() && !stopping;
             stopping |= signalled;
-            let due = batch.len() >= PART_ROWS || last_part.elapsed() >= PART_INTERVAL;
+            let due = batch.len() >= PART_ROWS || last_part.elapsed() >= options.part_interval;
             if failure.is_none()
                 && !batch.is_empty()
                 && (due || signalled || closed)
