@@ -228,6 +228,21 @@ fn a_full_disk_and_a_refused_rename_fail_cleanly() {
             "{case}: the OS error: {}",
             text(&out)
         );
+        // The .rrd's stream header is written when its recorder is created, so /dev/full
+        // stops that run before it starts (no summary, the MCAP left partial); the MCAP's first
+        // write and the summary fail during and after the run, whose other files are whole.
+        let others: &[&str] = match file {
+            "flight.mcap" => &["flight.rrd", "summary.json"],
+            "flight.rrd" => &[],
+            _ => &["flight.mcap", "flight.rrd"],
+        };
+        for name in FILES.iter().filter(|n| **n != file) {
+            assert_eq!(
+                dir.path().join(name).is_file(),
+                others.contains(name),
+                "{case}: {name} under its final name"
+            );
+        }
 
         let dir = tempfile::tempdir().expect("tempdir");
         std::fs::create_dir(dir.path().join(file)).expect("dir");
@@ -250,10 +265,14 @@ fn a_full_disk_and_a_refused_rename_fail_cleanly() {
             dir.path().join(format!("{file}.partial")).exists(),
             "{case}"
         );
+        // Every observer finishes even if one fails, and the summary is written last: each
+        // other file is there, whole, under its final name.
         for name in FILES.iter().filter(|n| **n != file) {
-            if dir.path().join(name).exists() {
-                to_read.add(&dir.path().join(name));
-            }
+            assert!(
+                dir.path().join(name).is_file(),
+                "{case}: {name} is missing under its final name"
+            );
+            to_read.add(&dir.path().join(name));
         }
     }
     to_read.check();

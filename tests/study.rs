@@ -746,6 +746,21 @@ fn record_full_writes_each_case_recordings_under_their_final_names() {
         // The MCAP file is complete: it ends with the magic (MCAP spec, "File structure").
         let mcap = std::fs::read(case.join("flight.mcap")).expect("mcap");
         assert_eq!(&mcap[mcap.len() - 8..], b"\x89MCAP0\r\n");
+        // The .rrd is a whole recording for Rerun's own reader: its footer and every chunk
+        // decode, and it holds the case's summary (logged last).
+        if let Some(venv) = common::venv() {
+            let rrd = case.join("flight.rrd");
+            common::rerun_rrd_verify(&venv, &rrd);
+            let listing = common::rerun_cli(&venv, dir.path())
+                .args(["rrd", "print"])
+                .arg(&rrd)
+                .output()
+                .expect("rerun rrd print");
+            assert!(
+                String::from_utf8_lossy(&listing.stdout).contains(" - /summary - "),
+                "case {k}: no /summary in the .rrd"
+            );
+        }
     }
 }
 
@@ -1041,4 +1056,92 @@ fn merge_refuses_shards_that_are_not_one_whole_study() {
     let o = hyperbeam(&["study", "merge", sharded.to_str().expect("utf-8")]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert_eq!(csv_rows(&sharded.join("cases.csv")).len(), 4);
+}
+
+/// A part file damaged outside the study (garbage, or cut short) is refused by `--resume`
+/// with exit 2 naming the part, and the table already there is left as it was. Guards against
+/// a resume that reads a damaged part as rows, or skips it and reruns cases silently.
+#[test]
+fn resume_refuses_a_damaged_part_and_keeps_the_table() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.5);
+    let study = study_file(
+        dir.path(),
+        "two.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [150.0, 300.0]\n",
+    );
+    let out = dir.path().join("out");
+    let args = [
+        "study",
+        study.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--jobs",
+        "1",
+    ];
+    let o = hyperbeam(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let table = std::fs::read(out.join("cases.parquet")).expect("table");
+    let parts_dir = out.join("parts/all");
+    std::fs::create_dir_all(&parts_dir).expect("parts");
+    for (name, bytes) in [
+        ("000007.parquet", b"not a parquet file".to_vec()),
+        ("000008.parquet", table[..table.len() / 2].to_vec()),
+    ] {
+        let part = parts_dir.join(name);
+        std::fs::write(&part, &bytes).expect("damaged part");
+        let o = hyperbeam(&[&args[..], &["--resume"]].concat());
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains(name),
+            "{name}: {}",
+            text(&o.stderr)
+        );
+        assert_eq!(
+            std::fs::read(out.join("cases.parquet")).expect("table"),
+            table,
+            "{name}: the table is unchanged"
+        );
+        std::fs::remove_file(&part).expect("remove");
+    }
+}
+
+/// A study whose every case fails numerically (K = NaN injected from t = 0.05 s) still
+/// runs every case, exits 0 and writes a whole table: one failed row per case, each with the
+/// run's error and no result, all listed on stdout. Guards against a failed case that is
+/// dropped, stops the study, or leaves a result behind.
+#[test]
+fn a_study_whose_cases_all_fail_writes_every_failed_row() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 0.5);
+    let study = study_file(
+        dir.path(),
+        "failing.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [150.0, 200.0, 300.0]\n",
+    );
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args([
+            "study",
+            study.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ])
+        .env("HYPERBEAM_INJECT_FAULT", "nonfinite@0.05")
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(stdout.contains("3 of 3 cases"), "{stdout}");
+    assert!(stdout.contains("(0 completed, 3 failed"), "{stdout}");
+    let rows = csv_rows(&out.join("cases.csv"));
+    assert_eq!(rows.len(), 3);
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(row["case"], k.to_string());
+        assert_eq!(row["status"], "failed", "{row:?}");
+        assert!(row["error"].contains("= NaN"), "{row:?}");
+        assert!(row["onset_time_s"].is_empty(), "{row:?}");
+        assert!(stdout.contains(&format!("case {k} failed")), "{stdout}");
+    }
+    assert!(manifest(&out).complete);
 }
