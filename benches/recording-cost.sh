@@ -13,8 +13,8 @@ runs=${RUNS:-10}
 scenario=$PWD/scenarios/x51a-boost-ma6.toml
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-median_wall() { awk '/^A wall s/ { print $4 }'; }
-median_ratio() { awk '/^A\/B wall/ { print $3 }'; }
+median_wall() { awk '/^A wall s/ { print $5 }'; }
+median_ratio() { awk '/^A\/B wall/ { print $4 }'; }
 none="$bin run $scenario --out $work/none --no-mcap --no-rrd"
 for variant in "both:" "mcap:--no-rrd" "rrd:--no-mcap"; do
   name=${variant%%:*}

@@ -269,4 +269,26 @@ mod tests {
         let sobol_mean = (0..4096).map(|i| sobol(3, i, 2)).sum::<f64>() / 4096.0;
         assert!((sobol_mean - 0.5).abs() < 1e-3, "{sobol_mean}");
     }
+
+    /// Defect guarded: a grid's interior values off (a range's step from the wrong count, or
+    /// a value list read out of order) or its combinations in another order. Every case of a
+    /// 6 × 3 grid: the range 150..400 in steps of 50 exactly (the last value `stop` itself),
+    /// the list in its order, the last parameter fastest.
+    #[test]
+    fn a_grid_takes_every_interior_value_in_order() {
+        let study: StudyFile = toml::from_str(
+            "scenario = \"base.toml\"\n\
+             [[parameter]]\nkey = \"flight.accel_m_s2\"\nrange = { start = 150.0, stop = 400.0, count = 6 }\n\
+             [[parameter]]\nkey = \"flight.burn[0].rate_kg_m_s\"\nvalues = [8.4, 4.2, 12.6]\n",
+        )
+        .expect("study");
+        let cases: Vec<Vec<f64>> = (0..18).map(|i| case_values(&study, i)).collect();
+        let mut expected = Vec::new();
+        for a in [150.0, 200.0, 250.0, 300.0, 350.0, 400.0] {
+            for b in [8.4, 4.2, 12.6] {
+                expected.push(vec![a, b]);
+            }
+        }
+        assert_eq!(cases, expected);
+    }
 }
