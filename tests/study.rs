@@ -1145,3 +1145,78 @@ fn a_study_whose_cases_all_fail_writes_every_failed_row() {
     }
     assert!(manifest(&out).complete);
 }
+
+/// A second Ctrl-C stops the cases in flight: a quick case 0 finishes (its row reaches a part
+/// at once with `--part-interval-s 0`), then two SIGINTs reach the two slow cases still flying
+/// (255 s of flight each). The study exits 130 with both as `interrupted` rows, and `--resume`
+/// runs exactly those two again. Guards the second signal's cancel, the interrupted rows and
+/// their rerun.
+#[test]
+fn a_second_sigint_interrupts_the_cases_in_flight_and_resume_reruns_them() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 1.5);
+    let study = study_file(
+        dir.path(),
+        "interrupt.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [400.0, 2.0, 2.0001]\n",
+    );
+    let out = dir.path().join("out");
+    let args = [
+        "study",
+        study.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--jobs",
+        "2",
+        "--part-interval-s",
+        "0",
+    ];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    common::wait_while_running(
+        &mut child,
+        "case 0's part",
+        Duration::from_secs(120),
+        || !parts(&out).is_empty(),
+    );
+    for _ in 0..2 {
+        let kill = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .expect("kill");
+        assert!(kill.success());
+    }
+    let o = child.wait_with_output().expect("wait");
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("2 interrupted"),
+        "{}",
+        text(&o.stdout)
+    );
+    let rows = csv_rows(&out.join("cases.csv"));
+    let statuses: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| (r["case"].as_str(), r["status"].as_str()))
+        .collect();
+    assert_eq!(
+        statuses,
+        [
+            ("0", "completed"),
+            ("1", "interrupted"),
+            ("2", "interrupted")
+        ]
+    );
+    let o = hyperbeam(&[&args[..], &["--resume"]].concat());
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("1 from earlier runs"),
+        "{}",
+        text(&o.stdout)
+    );
+    let rows = csv_rows(&out.join("cases.csv"));
+    assert!(rows.iter().all(|r| r["status"] == "completed"), "{rows:?}");
+}
