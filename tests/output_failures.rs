@@ -1,4 +1,4 @@
-//! Issue 15: a write that fails, at any step of any output file, never leaves a corrupt file
+//! A write that fails, at any step of any output file, never leaves a corrupt file
 //! under a final name. After each failure every file under a final name is the previous run's
 //! (byte for byte) or a new complete one that its independent reader accepts (Python `mcap`,
 //! `rerun rrd verify` of rerun-sdk 0.36.3, Python `json.load`: code shared with ours, none);

@@ -1,4 +1,4 @@
-//! Issue 7: a run that fails numerically, or is killed hard, never leaves a corrupt or
+//! A run that fails numerically, or is killed hard, never leaves a corrupt or
 //! complete-looking file. Failures are forced with `HYPERBEAM_INJECT_FAULT` (structure::fault),
 //! which goes through the same checks and error paths as a real failure.
 

@@ -511,7 +511,7 @@ fn frequencies_converge_from_above_with_the_number_of_modes() {
     }
 }
 
-/// Issue 3: the thermal part of K built from the 101-row tables equals the one built from the
+/// The thermal part of K built from the 101-row tables equals the one built from the
 /// docs/model.md §6 formula within the tables' interpolation error. Derivation of the bound: linear
 /// interpolation on a row interval of width h misses ΔT by at most e = h²/8·max|ΔT″| there
 /// (plus the 5e-7 K print rounding), and ΔT = 0.875·(T_w − T_ref) with

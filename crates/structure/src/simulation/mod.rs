@@ -10,9 +10,10 @@
 //!
 //! The loop ([`run_loop`]), at each output time t_k: **track** (the frozen-time instants up to
 //! t_k, computed ahead by [`tracking_thread`]), **sample** (the response at t_k to the
-//! observers), then **integrate** to t_k+1 with the [`magnus`] (fast, default) or [`dop853`]
-//! (reference) integrator, split at the flight's breakpoints (acceleration steps, burnouts) so they land
-//! on step ends. The [`events`] detectors watch all three. Frozen-time modes are tracked at
+//! observers), then **integrate** to t_k+1 with the fast integrator ([`eigen_frame`], the
+//! default, which hands an ill-conditioned interval to [`magnus`]), Magnus alone, or the
+//! [`dop853`] reference, split at the flight's breakpoints (acceleration steps, burnouts) so
+//! they land on step ends. The [`events`] detectors watch all three. Frozen-time modes are tracked at
 //! `tracking_rate_hz` on their own integer clock.
 //!
 //! Files: [`observer`] (what the loop tells the outside world), [`config`] (the `[analysis]`
