@@ -567,6 +567,25 @@ fn thermal_stiffness_of_a_uniform_beam_with_linear_heating_is_the_closed_form() 
         // E = E₀(1 + α_E ΔT): the cold diagonal is EI(λl)⁴/4.
         assert!((cold[(j, j)] - big_l.powi(4) / 4.0).abs() < 1e-9 * cold[(j, j)]);
     }
+    // The whole matrix against ∫α_E·w·ΔT(x)·φᵢ″φⱼ″ by Simpson over the independent modes. The
+    // entries between a symmetric and an antisymmetric mode come from the T₁x/l part alone and
+    // change sign if the table is read mirrored, which the diagonal above cannot see.
+    let modes = modes_of(n, 1.0);
+    let f = |x: f64, i: usize, j: usize, phi: &[[f64; 3]]| {
+        ALPHA_E_1_K * w * (t0 + t1 * x) * phi[i][2] * phi[j][2]
+    };
+    let (expected, error) = integral(&[0.0, 1.0], 400, &modes, &f);
+    assert!(error < 1e-10, "Simpson's estimate {error:e}");
+    assert!(
+        expected[(0, 1)].abs() > 1e-3 * expected.amax(),
+        "the test needs a coupling between modes 1 and 2: {expected}"
+    );
+    let got = &hot - &cold;
+    let off = relative_error(&got, &expected);
+    assert!(
+        off < 1e-8,
+        "ΔK off the integral by {off:e}: {got} vs {expected}"
+    );
 }
 
 /// Defect guarded: ΔT of a station read from the wrong row interval, from one side only, or
