@@ -236,3 +236,29 @@ def test_dask_local_cluster_gives_the_serial_numbers():
         with distributed.Client(cluster) as client:
             parallel = client.gather(client.map(final_growth, scenarios))
     assert parallel == serial
+
+
+def test_g_and_worst_case_g_over_time_are_the_cli_recording(tmp_path):
+    """Defect guarded: the package's g(t) or G(t) sampled at other times, or computed otherwise
+    than the CLI's (the summary compares only their final values). The boost's first second
+    through the CLI, its MCAP `/response` read with the `mcap` reader: t, g and G at every
+    sample equal the package's arrays, bit for bit (both are the shortest round-trip text of
+    the same doubles)."""
+    from mcap.reader import make_reader
+
+    path = ROOT / "scenarios" / "x51a-boost-ma6.toml"
+    out = tmp_path / "boost"
+    cli("run", str(path), "--no-rrd", "--until-s", "1.0", "--out", str(out))
+    t, g, big_g = [], [], []
+    with open(out / "flight.mcap", "rb") as f:
+        for _, _, message in make_reader(f).iter_messages(topics=["/response"]):
+            m = json.loads(message.data)
+            t.append(m["t_s"])
+            g.append(m["log_growth"])
+            big_g.append(m["worst_case_log_growth"])
+    result = hb.run(hb.Scenario.load(path), until_s=1.0)
+    assert len(t) == len(result.t) == 1001
+    np.testing.assert_array_equal(result.t, t)
+    np.testing.assert_array_equal(result.g, g)
+    np.testing.assert_array_equal(result.G, big_g)
+    assert big_g[-1] > g[-1]
