@@ -47,7 +47,7 @@ fn follower_thrust_flutters_at_beals_load_by_coalescence_of_modes_one_and_two() 
     );
     let coalesced = |a: f64| {
         analyze_load(&model, &accel(a), 0.0)
-            .unwrap()
+            .expect("frozen-time analysis")
             .undamped_coalesced()
     };
     let tau = bisect(50.0, 150.0, coalesced);
@@ -62,7 +62,7 @@ fn follower_thrust_flutters_at_beals_load_by_coalescence_of_modes_one_and_two() 
     );
     // Just past it, the complex pair is the lowest two (|μ| between the unloaded modes 1 and 2:
     // 500.56 and 3803.5; at coalescence Ω² = 532.38 in the derivation).
-    let past = analyze_load(&model, &accel(tau * 1.001), 0.0).unwrap();
+    let past = analyze_load(&model, &accel(tau * 1.001), 0.0).expect("frozen-time analysis");
     let complex: Vec<_> = past
         .undamped
         .iter()
@@ -96,7 +96,7 @@ fn dead_thrust_makes_the_rigid_pitch_diverge_for_any_thrust() {
     );
     let values = [0.0, 1e-3, 0.1, 1.0, 10.0];
     let loads: Vec<_> = values.iter().map(|&a| accel(a)).collect();
-    let points = load_sweep(&model, &loads).unwrap();
+    let points = load_sweep(&model, &loads).expect("load sweep");
     let findings = LoadFindings::of(&points, &values, model.basis().rigid_count());
     assert_eq!(findings.divergence, Some(1e-3));
     // The elastic modes alone do not diverge until the first bending mode's stiffness is gone
@@ -271,7 +271,7 @@ fn piston_theory_strip_flutters_at_the_derived_coalescence_boundary() {
     // No damping in this check: the quasi-steady stiffness alone (M⁻¹K's eigenvalues).
     let coalesced = |v: f64| {
         analyze_load(&model, &flying(v, mach), 0.0)
-            .unwrap()
+            .expect("frozen-time analysis")
             .undamped_coalesced()
     };
     let v = bisect(1.0, 100.0, coalesced);
@@ -284,7 +284,7 @@ fn piston_theory_strip_flutters_at_the_derived_coalescence_boundary() {
     let below = flying(100.0, PISTON_THEORY_MIN_MACH * 0.999);
     assert!(
         !analyze_load(&model, &below, 0.0)
-            .unwrap()
+            .expect("frozen-time analysis")
             .undamped_coalesced()
     );
     assert_eq!(model.assemble(&below), {

@@ -748,7 +748,6 @@ fn load_state_carries_every_input_of_the_flight_state() {
             thermal_weights: vec![0.25, 0.75],
             mach: 2.4,
             altitude_m: 1200.0,
-            ..Default::default()
         }
     );
 }
