@@ -454,6 +454,47 @@ fn parts(out: &Path) -> Vec<PathBuf> {
         .unwrap_or_default()
 }
 
+/// Starts `study` into `out` with `--jobs 2 --part-interval-s 0` (each finished row reaches a
+/// part at once) and returns once the first part file is there, the study still running.
+fn study_until_first_part(study: &Path, out: &Path) -> std::process::Child {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args(study_args(study, out))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    common::wait_while_running(
+        &mut child,
+        "the first part",
+        Duration::from_secs(120),
+        || !parts(out).is_empty(),
+    );
+    child
+}
+
+/// `study STUDY --out OUT --jobs 2 --part-interval-s 0`.
+fn study_args<'a>(study: &'a Path, out: &'a Path) -> [&'a str; 8] {
+    [
+        "study",
+        study.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--jobs",
+        "2",
+        "--part-interval-s",
+        "0",
+    ]
+}
+
+/// Sends SIGINT (what Ctrl-C sends) to `child`.
+fn sigint(child: &std::process::Child) {
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(kill.success());
+}
+
 fn manifest(out: &Path) -> Manifest {
     serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).expect("study.json"))
         .expect("manifest")
@@ -464,23 +505,7 @@ fn a_killed_study_resumes_without_running_a_case_twice() {
     let dir = tempfile::tempdir().expect("tempdir");
     let study = long_study(dir.path());
     let out = dir.path().join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-        .args([
-            "study",
-            study.to_str().expect("test input"),
-            "--out",
-            out.to_str().expect("test input"),
-            "--jobs",
-            "2",
-            "--part-interval-s",
-            "0",
-        ])
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .expect("spawn");
-    common::wait_while_running(&mut child, "a part file", Duration::from_secs(120), || {
-        !parts(&out).is_empty()
-    });
+    let mut child = study_until_first_part(&study, &out);
     child.kill().expect("SIGKILL");
     child.wait().expect("wait");
     assert!(
@@ -573,23 +598,7 @@ fn a_finished_row_reaches_a_part_while_a_slow_case_still_runs() {
         "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [400.0, 8.0]\n",
     );
     let out = dir.path().join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-        .args([
-            "study",
-            study.to_str().expect("utf-8"),
-            "--out",
-            out.to_str().expect("utf-8"),
-            "--jobs",
-            "2",
-            "--part-interval-s",
-            "0",
-        ])
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .expect("spawn");
-    common::wait_while_running(&mut child, "a part", Duration::from_secs(120), || {
-        !parts(&out).is_empty()
-    });
+    let mut child = study_until_first_part(&study, &out);
     let m = manifest(&out);
     let first = parts(&out).into_iter().min().expect("a part");
     let rows = m
@@ -608,29 +617,8 @@ fn sigint_stops_after_the_cases_in_flight_with_a_valid_partial_table() {
     let dir = tempfile::tempdir().expect("tempdir");
     let study = long_study(dir.path());
     let out = dir.path().join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-        .args([
-            "study",
-            study.to_str().expect("test input"),
-            "--out",
-            out.to_str().expect("test input"),
-            "--jobs",
-            "2",
-            "--part-interval-s",
-            "0",
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    common::wait_while_running(&mut child, "a part file", Duration::from_secs(120), || {
-        !parts(&out).is_empty()
-    });
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill");
-    assert!(kill.success());
+    let child = study_until_first_part(&study, &out);
+    sigint(&child);
     let o = child.wait_with_output().expect("wait");
     assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
     let m = manifest(&out);
@@ -1161,35 +1149,10 @@ fn a_second_sigint_interrupts_the_cases_in_flight_and_resume_reruns_them() {
         "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [400.0, 2.0, 2.0001]\n",
     );
     let out = dir.path().join("out");
-    let args = [
-        "study",
-        study.to_str().expect("utf-8"),
-        "--out",
-        out.to_str().expect("utf-8"),
-        "--jobs",
-        "2",
-        "--part-interval-s",
-        "0",
-    ];
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-        .args(args)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("spawn");
-    common::wait_while_running(
-        &mut child,
-        "case 0's part",
-        Duration::from_secs(120),
-        || !parts(&out).is_empty(),
-    );
-    for _ in 0..2 {
-        let kill = Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .expect("kill");
-        assert!(kill.success());
-    }
+    let args = study_args(&study, &out);
+    let child = study_until_first_part(&study, &out);
+    sigint(&child);
+    sigint(&child);
     let o = child.wait_with_output().expect("wait");
     assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
     assert!(

@@ -72,7 +72,7 @@ impl<'a> Dynamics<'a> {
         self.load.set_from_flight(&f);
         self.model.assemble_into(&self.load, &mut self.matrices);
         let n = self.omega0.len();
-        if InjectedFault::hits(self.fault.as_ref(), FaultKind::NonFinite, t) {
+        if self.fault_hits(FaultKind::NonFinite, t) {
             self.matrices.stiffness[(n - 1, n - 1)] = f64::NAN;
         }
         self.check_finite(t)?;
@@ -86,7 +86,7 @@ impl<'a> Dynamics<'a> {
             });
         }
         state_matrix_into(&self.solved, Some(self.omega0.as_slice()), a);
-        if InjectedFault::hits(self.fault.as_ref(), FaultKind::Stiff, t) {
+        if self.fault_hits(FaultKind::Stiff, t) {
             *a *= 1e15;
         }
         Ok(())

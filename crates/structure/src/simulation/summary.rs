@@ -77,7 +77,7 @@ pub struct RunSummary {
 }
 
 /// The worst case over unit initial states: G(t) = ln σ_max(Φ(t, 0)) (docs/model.md §5).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct WorstCaseSummary {
     /// G at the time reached.
     pub final_log_growth: f64,
@@ -162,13 +162,7 @@ impl RunSummary {
             steps: 0,
             rejected_steps: 0,
             tracking_instants: 0,
-            worst_case: config.worst_case.then(|| WorstCaseSummary {
-                final_log_growth: 0.0,
-                onset: None,
-                initial_state: Vec::new(),
-                initial_state_time_s: 0.0,
-                growth_exponents_1_s: Vec::new(),
-            }),
+            worst_case: config.worst_case.then(WorstCaseSummary::default),
             peak_wall_temperature: None,
             wall_s: 0.0,
         }

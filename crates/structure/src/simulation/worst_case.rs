@@ -381,13 +381,7 @@ mod tests {
         let onset = worst_case_at(&mut worst, 2.0, threshold + 3.0).expect("crossed");
         assert!((onset - 1.25).abs() < 1e-12, "onset {onset}");
         assert_eq!(worst_case_at(&mut worst, 3.0, threshold + 4.0), None);
-        let mut summary = WorstCaseSummary {
-            final_log_growth: 0.0,
-            onset: None,
-            initial_state: Vec::new(),
-            initial_state_time_s: 0.0,
-            growth_exponents_1_s: Vec::new(),
-        };
+        let mut summary = WorstCaseSummary::default();
         worst.finish(4.0, &mut summary);
         assert_eq!(summary.initial_state_time_s, 2.0);
         assert_eq!(summary.initial_state.len(), 4);
@@ -404,13 +398,7 @@ mod tests {
     fn without_an_onset_the_state_is_for_the_end() {
         let mut never = WorstCase::new(2, 10.0);
         assert_eq!(worst_case_at(&mut never, 0.5, 1.0), None);
-        let mut summary = WorstCaseSummary {
-            final_log_growth: 0.0,
-            onset: None,
-            initial_state: Vec::new(),
-            initial_state_time_s: 0.0,
-            growth_exponents_1_s: Vec::new(),
-        };
+        let mut summary = WorstCaseSummary::default();
         never.finish(7.5, &mut summary);
         assert_eq!(summary.initial_state_time_s, 7.5);
         let mut at_once = WorstCase::new(2, 1.0);
