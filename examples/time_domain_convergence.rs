@@ -3,7 +3,8 @@
 //! markdown table of docs/convergence.md
 //! (`cargo run --release --example time_domain_convergence [-- [paper | with-rigid-modes] N ...]`;
 //! default both bases and n = 2 4 6 10 20). Wall times are of this process on this machine,
-//! one run each, tracking thread included.
+//! one run each, tracking thread included. G leaves out the rigid-body coordinates; with the
+//! rigid-body functions G_r, their own worst case, is printed beside it (docs/model.md §5).
 
 use hyperbeam::scenario::Scenario;
 use std::sync::atomic::AtomicBool;
@@ -39,9 +40,9 @@ fn main() -> anyhow::Result<()> {
         })
     };
     println!(
-        "| basis | n | final g | onset t (s) | final G | worst-case onset t (s) | steps | wall (s) |"
+        "| basis | n | final g | onset t (s) | final G | worst-case onset t (s) | final G_r | steps | wall (s) |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for &basis in &bases {
         for &n in &sizes {
             let mut scenario = Scenario::load(&path)?;
@@ -52,16 +53,19 @@ fn main() -> anyhow::Result<()> {
             let summary = Simulation::new(&model, &scenario.flight, &config)
                 .run(&mut Fanout::new(), &AtomicBool::new(false));
             if let Some(e) = &summary.error {
-                println!("| {basis:?} | {n} | failed: {e} | | | | | |");
+                println!("| {basis:?} | {n} | failed: {e} | | | | | | |");
                 continue;
             }
             let worst = summary.worst_case.as_ref();
             println!(
-                "| {basis:?} | {n} | {:.2} | {} | {} | {} | {} | {:.1} |",
+                "| {basis:?} | {n} | {:.2} | {} | {} | {} | {} | {} | {:.1} |",
                 summary.final_log_growth,
                 show(&summary.onset),
                 worst.map_or("off".to_string(), |w| format!("{:.2}", w.final_log_growth)),
                 worst.map_or("off".to_string(), |w| show(&w.onset)),
+                worst
+                    .and_then(|w| w.rigid_body_final_log_growth)
+                    .map_or("—".to_string(), |g| format!("{g:.2}")),
                 summary.steps,
                 summary.wall_s
             );

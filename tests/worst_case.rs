@@ -202,6 +202,44 @@ fn no_initial_state_grows_more_than_g_and_the_optimal_one_reaches_it() {
     }
 }
 
+/// With the rigid-body functions, G leaves out their coordinates (docs/model.md §5). Counted,
+/// an initial pitch and heave rate of the whole vehicle carried the rigid coordinates away and
+/// put G's onset at 0.241 s for every n (docs/convergence.md), long before any elastic growth;
+/// left out, the onset is an elastic one and converges in n: 0.611–0.624 s over n = 2..10 with
+/// this binary, so the four here agree within 3 % and come after 0.5 s, after half of the gap
+/// to g's own onset (0.65–0.67 s). The rigid-body motion is reported apart as G_r, and a
+/// unit z(0) splits between the two: ‖z‖² ≤ e^{2G} + e^{2G_r}, checked on g at the end.
+/// Guards the projection in the run (red with G measured on the whole Φ: onsets 0.241 s) and
+/// G_r's presence.
+#[test]
+fn with_rigid_functions_the_worst_case_onset_is_elastic_and_converges_in_n() {
+    let mut scenario = boost();
+    scenario.file.model.basis = structure::BasisKind::WithRigidModes;
+    let mut onsets = Vec::new();
+    for n in [2, 4, 6, 10] {
+        let (summary, samples) = run_collect(&scenario, Some(0.8), |c| c.modes = n);
+        assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
+        let found = summary.worst_case.expect("worst case");
+        let onset = found.onset.expect("G reaches ln 1000 by 0.8 s").time_s;
+        assert!(onset > 0.5, "n = {n}: worst-case onset {onset} s, a rigid-body one");
+        onsets.push(onset);
+        let g_r = found.rigid_body_final_log_growth.expect("G_r with rigid functions");
+        let g = samples.last().expect("samples").log_growth;
+        // ½ ln(e^{2G} + e^{2G_r}) without overflow (both are in the thousands).
+        let (a, b) = (2.0 * found.final_log_growth, 2.0 * g_r);
+        let top = a.max(b);
+        let bound = 0.5 * (top + ((a - top).exp() + (b - top).exp()).ln());
+        assert!(g <= bound + 1e-9, "n = {n}: g {g} > ½ ln(e^2G + e^2G_r) = {bound}");
+    }
+    let (low, high) = onsets
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &t| (a.min(t), b.max(t)));
+    assert!(high / low < 1.03, "onsets over n = 2, 4, 6, 10: {onsets:?}");
+    let (paper, _) = run_collect(&boost(), Some(0.3), |_| {});
+    let paper = paper.worst_case.expect("worst case");
+    assert_eq!(paper.rigid_body_final_log_growth, None, "no G_r without rigid functions");
+}
+
 /// `analysis.worst_case = false` leaves g and every other number as they are and reports no
 /// worst case (the summary's `worst_case` is null, the samples carry none).
 #[test]

@@ -187,7 +187,7 @@ impl<'a> Simulation<'a> {
             };
             let result = run_to_end();
             // Up to the time reached, also after a failure.
-            if let (Some(worst), Some(found)) = (&run.worst_case, summary.worst_case.as_mut()) {
+            if let (Some(worst), Some(found)) = (&mut run.worst_case, summary.worst_case.as_mut()) {
                 worst.finish(summary.t_end_s, found);
             }
             result
@@ -241,7 +241,13 @@ impl<'a> Simulation<'a> {
             response,
             worst_case: config
                 .worst_case
-                .then(|| WorstCase::new(dynamics_size, config.onset_threshold.ln())),
+                .then(|| {
+                    WorstCase::new(
+                        dynamics_size,
+                        model.basis().rigid_count(),
+                        config.onset_threshold.ln(),
+                    )
+                }),
             temperature_grid: flight.temperature_grid(temperature_x.iter().map(|x| x / l)),
             outputs: OutputClock::new(flight, config.response_rate_hz),
         })

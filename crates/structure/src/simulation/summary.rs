@@ -76,7 +76,8 @@ pub struct RunSummary {
     pub wall_s: f64,
 }
 
-/// The worst case over unit initial states: G(t) = ln σ_max(Φ(t, 0)) (docs/model.md §5).
+/// The worst case over unit initial states: G(t) = ln σ_max(P_e Φ(t, 0)), the elastic
+/// coordinates' largest amplification (docs/model.md §5).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct WorstCaseSummary {
     /// G at the time reached.
@@ -91,6 +92,10 @@ pub struct WorstCaseSummary {
     pub initial_state_time_s: f64,
     /// ln σᵢ(Φ)/t at the end, largest first, as many as the normalised Φ resolves (1/s).
     pub growth_exponents_1_s: Vec<f64>,
+    /// With the rigid-body functions: G_r = ln σ_max(P_r Φ) at the end, the most a unit z(0)
+    /// has moved the rigid-body coordinates (left out of G; absent without them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rigid_body_final_log_growth: Option<f64>,
 }
 
 /// The hottest heated face seen: its temperature, where and when.

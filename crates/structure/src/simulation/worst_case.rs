@@ -1,6 +1,10 @@
 //! Worst-case transient growth (docs/model.md §5): the transition matrix Φ(t, 0) of the
-//! normalised state, z(t) = Φ(t, 0) z(0), and G(t) = ln σ_max(Φ(t, 0)), the largest
-//! amplification any unit initial state reaches by t (so g(t) ≤ G(t) for every z(0)).
+//! normalised state, z(t) = Φ(t, 0) z(0), and G(t) = ln σ_max(P_e Φ(t, 0)), the largest
+//! amplification of the elastic coordinates any unit initial state reaches by t. P_e keeps the
+//! rows of z that belong to elastic functions: with the paper's basis it is the identity (so
+//! g(t) ≤ G(t) for every z(0)); with the rigid-body functions it leaves out their rows, so a
+//! rigid-body drift is not counted as growth, and G_r(t) = ln σ_max(P_r Φ(t, 0)) of the rigid
+//! rows is reported apart (then ‖z(t)‖² ≤ e^{2G} + e^{2G_r} for a unit z(0)).
 //!
 //! Φ is kept with Frobenius norm 1 and its scale accumulated as a log, as g is, so nothing
 //! overflows over a flight that grows by e³⁰⁰⁰. σ_max at each output sample comes from a
@@ -24,6 +28,11 @@ const RESOLVABLE: f64 = 1e-10;
 pub(super) struct Propagator {
     pub(super) phi: DMatrix<f64>,
     pub(super) log_scale: f64,
+    /// The rows of z of the rigid-body functions (their Ω₀∘q and q̇), left out of G; empty with
+    /// the paper's basis.
+    rigid_rows: Vec<usize>,
+    /// P_e `phi`: `phi` with the rigid rows zeroed (unused without rigid rows).
+    elastic: DMatrix<f64>,
     /// The leading right singular vector of the last sample and a second orthonormal to it
     /// (the subspace iteration's start).
     leading: DVector<f64>,
@@ -40,12 +49,21 @@ pub(super) struct Leading {
 }
 
 impl Propagator {
-    /// Φ(0, 0) = I for a state of `size`.
-    pub(super) fn identity(size: usize) -> Self {
+    /// Φ(0, 0) = I for a state z = [Ω₀∘q, q̇] of `size` whose first `rigid` functions are
+    /// rigid-body functions.
+    pub(super) fn identity(size: usize, rigid: usize) -> Self {
         let root = (size as f64).sqrt();
+        let n = size / 2;
+        let rigid_rows: Vec<usize> = (0..rigid).chain(n..n + rigid).collect();
         Self {
             phi: DMatrix::identity(size, size) / root,
             log_scale: root.ln(),
+            elastic: if rigid_rows.is_empty() {
+                DMatrix::zeros(0, 0)
+            } else {
+                DMatrix::zeros(size, size)
+            },
+            rigid_rows,
             leading: DVector::from_element(size, 1.0 / root),
             second: DVector::from_fn(size, |i, _| if i % 2 == 0 { 1.0 } else { -1.0 } / root),
             scratch: DVector::zeros(size),
@@ -60,10 +78,23 @@ impl Propagator {
         Ok(())
     }
 
-    /// G(t) = ln σ_max(Φ), by subspace iteration with two vectors on ΦᵀΦ from the last
-    /// sample's pair ([`Self::subspace_iteration`]); by the SVD when that has not converged
-    /// in [`MAX_SUBSPACE_STEPS`] (σ₁, σ₂ and σ₃ close together).
+    /// The matrix G measures: `phi`, or P_e `phi` with rigid rows (refreshed from `phi`).
+    fn measured(&mut self) -> &DMatrix<f64> {
+        if self.rigid_rows.is_empty() {
+            return &self.phi;
+        }
+        self.elastic.copy_from(&self.phi);
+        for &row in &self.rigid_rows {
+            self.elastic.row_mut(row).fill(0.0);
+        }
+        &self.elastic
+    }
+
+    /// G(t) = ln σ_max(P_e Φ), by subspace iteration with two vectors on (P_e Φ)ᵀ P_e Φ from
+    /// the last sample's pair ([`Self::subspace_iteration`]); by the SVD when that has not
+    /// converged in [`MAX_SUBSPACE_STEPS`] (σ₁, σ₂ and σ₃ close together).
     pub(super) fn log_growth(&mut self) -> f64 {
+        self.measured();
         let (mut sigma2, converged) = self.subspace_iteration();
         if converged.is_none()
             && let Some((sigma, v)) = self.largest_singular()
@@ -74,22 +105,28 @@ impl Propagator {
         self.log_scale + 0.5 * sigma2.ln()
     }
 
-    /// σ_max² of Φ by subspace iteration with two vectors on ΦᵀΦ from the last sample's pair,
-    /// with Rayleigh–Ritz on the pair, and the steps it took when the Ritz value converged
-    /// (None after [`MAX_SUBSPACE_STEPS`]). Two vectors, because a growing oscillatory mode
-    /// has two nearly equal singular values: one vector converges at the rate (σ₂/σ₁)², which
-    /// is then slow, the pair at (σ₃/σ₁)². The pair is left as the next sample's start.
+    /// σ_max² of the measured Φ (as [`Self::measured`] left it) by subspace iteration with two
+    /// vectors on ΦᵀΦ from the last sample's pair, with Rayleigh–Ritz on the pair, and the
+    /// steps it took when the Ritz value converged (None after [`MAX_SUBSPACE_STEPS`]). Two
+    /// vectors, because a growing oscillatory mode has two nearly equal singular values: one
+    /// vector converges at the rate (σ₂/σ₁)², which is then slow, the pair at (σ₃/σ₁)². The
+    /// pair is left as the next sample's start.
     fn subspace_iteration(&mut self) -> (f64, Option<usize>) {
         let (mut q1, mut q2) = (
             std::mem::take(&mut self.leading),
             std::mem::take(&mut self.second),
         );
         let (w1, w2) = (&mut self.scratch, &mut self.scratch_second);
+        let phi = if self.rigid_rows.is_empty() {
+            &self.phi
+        } else {
+            &self.elastic
+        };
         let mut sigma2 = 0.0_f64;
         let mut converged = None;
         for step in 1..=MAX_SUBSPACE_STEPS {
-            w1.gemv(1.0, &self.phi, &q1, 0.0);
-            w2.gemv(1.0, &self.phi, &q2, 0.0);
+            w1.gemv(1.0, phi, &q1, 0.0);
+            w2.gemv(1.0, phi, &q2, 0.0);
             // The Ritz pair of ΦᵀΦ on span{q₁, q₂}: the larger eigenvalue θ of the 2×2
             // H = [wᵢ·wⱼ] and its eigenvector (c, s).
             let (a, b, d) = (w1.norm_squared(), w1.dot(w2), w2.norm_squared());
@@ -104,8 +141,8 @@ impl Propagator {
                 if r > 0.0 { (x / r, y / r) } else { (1.0, 0.0) }
             };
             // ΦᵀΦ on the Ritz vectors, orthonormalised: the next pair.
-            q1.gemv_tr(1.0, &self.phi, w1, 0.0);
-            q2.gemv_tr(1.0, &self.phi, w2, 0.0);
+            q1.gemv_tr(1.0, phi, w1, 0.0);
+            q2.gemv_tr(1.0, phi, w2, 0.0);
             w1.copy_from(&q1);
             q1.axpy(s, &q2, c);
             q2.axpy(-s, w1, c);
@@ -132,9 +169,9 @@ impl Propagator {
         (sigma2, converged)
     }
 
-    /// σ_max(phi) and its right singular vector, from the SVD.
-    fn largest_singular(&self) -> Option<(f64, DVector<f64>)> {
-        let svd = self.phi.clone().svd(false, true);
+    /// σ_max of the measured Φ and its right singular vector, from the SVD.
+    fn largest_singular(&mut self) -> Option<(f64, DVector<f64>)> {
+        let svd = self.measured().clone().svd(false, true);
         let (best, &sigma) = svd
             .singular_values
             .iter()
@@ -143,8 +180,8 @@ impl Propagator {
         Some((sigma, svd.v_t?.row(best).transpose()))
     }
 
-    /// The optimal initial state: the leading right singular vector, from the SVD of Φ.
-    pub(super) fn leading(&self) -> Leading {
+    /// The optimal initial state: the leading right singular vector, from the SVD of P_e Φ.
+    pub(super) fn leading(&mut self) -> Leading {
         let mut initial_state: Vec<f64> = self
             .largest_singular()
             .map(|(_, v)| v.iter().copied().collect())
@@ -159,8 +196,27 @@ impl Propagator {
         Leading { initial_state }
     }
 
-    /// The finite-time growth exponents ln σᵢ(Φ(t, 0))/t (1/s), largest first, as many as the
-    /// normalised Φ resolves (σᵢ ≥ 1e-10 σ_max).
+    /// G_r(t) = ln σ_max(P_r Φ), the most a unit z(0) has moved the rigid-body coordinates by
+    /// t: the largest eigenvalue of the Gram matrix of Φ's rigid rows (4×4). None without
+    /// rigid rows.
+    pub(super) fn rigid_log_growth(&self) -> Option<f64> {
+        if self.rigid_rows.is_empty() {
+            return None;
+        }
+        let rows = &self.rigid_rows;
+        let gram = DMatrix::from_fn(rows.len(), rows.len(), |a, b| {
+            self.phi.row(rows[a]).dot(&self.phi.row(rows[b]))
+        });
+        let largest = gram
+            .symmetric_eigenvalues()
+            .iter()
+            .copied()
+            .fold(0.0_f64, f64::max);
+        Some(self.log_scale + 0.5 * largest.ln())
+    }
+
+    /// The finite-time growth exponents ln σᵢ(Φ(t, 0))/t (1/s) of the whole Φ, rigid rows
+    /// included, largest first, as many as the normalised Φ resolves (σᵢ ≥ 1e-10 σ_max).
     pub(super) fn growth_exponents_1_s(&self, t: f64) -> Vec<f64> {
         if t <= 0.0 {
             return Vec::new();
@@ -201,10 +257,11 @@ pub(super) struct WorstCase {
 }
 
 impl WorstCase {
-    /// Φ(0, 0) = I for a state of `size`; the onset at G ≥ `log_threshold`.
-    pub(super) fn new(size: usize, log_threshold: f64) -> Self {
+    /// Φ(0, 0) = I for a state of `size` whose first `rigid` functions are rigid-body
+    /// functions; the onset at G ≥ `log_threshold`.
+    pub(super) fn new(size: usize, rigid: usize, log_threshold: f64) -> Self {
         Self {
-            propagator: Propagator::identity(size),
+            propagator: Propagator::identity(size, rigid),
             log_threshold,
             previous: None,
             at_onset: None,
@@ -232,7 +289,7 @@ impl WorstCase {
 
     /// The optimal initial state (at the onset, or at the end `t_end` without one) and the
     /// growth exponents at the end, into `summary`.
-    pub(super) fn finish(&self, t_end: f64, summary: &mut WorstCaseSummary) {
+    pub(super) fn finish(&mut self, t_end: f64, summary: &mut WorstCaseSummary) {
         let (time, leading) = match &self.at_onset {
             Some((t, leading)) => (*t, leading.clone()),
             None => (t_end, self.propagator.leading()),
@@ -240,6 +297,7 @@ impl WorstCase {
         summary.initial_state = leading.initial_state;
         summary.initial_state_time_s = time;
         summary.growth_exponents_1_s = self.propagator.growth_exponents_1_s(t_end);
+        summary.rigid_body_final_log_growth = self.propagator.rigid_log_growth();
     }
 }
 
@@ -255,7 +313,7 @@ mod tests {
         let u = random(&mut uniform).qr().q();
         let v = random(&mut uniform).qr().q();
         let phi = &u * DMatrix::from_diagonal(&DVector::from_column_slice(sigma)) * v.transpose();
-        let mut p = Propagator::identity(n);
+        let mut p = Propagator::identity(n, 0);
         p.phi = phi;
         p.log_scale = 0.0;
         p.renormalise(0.0).expect("finite");
@@ -309,7 +367,7 @@ mod tests {
 
     #[test]
     fn the_identity_has_no_growth() {
-        let mut p = Propagator::identity(8);
+        let mut p = Propagator::identity(8, 0);
         assert!(p.log_growth().abs() < 1e-15);
         assert!(p.growth_exponents_1_s(1.0).iter().all(|e| e.abs() < 1e-15));
     }
@@ -347,7 +405,7 @@ mod tests {
     #[test]
     fn the_optimal_initial_state_has_its_largest_component_positive() {
         for seed in 0..8 {
-            let (p, _) = known(&[3.0, 2.0, 1.0, 0.5], 0x60 + seed);
+            let (mut p, _) = known(&[3.0, 2.0, 1.0, 0.5], 0x60 + seed);
             let state = p.leading().initial_state;
             let norm: f64 = state.iter().map(|x| x * x).sum::<f64>().sqrt();
             assert!((norm - 1.0).abs() < 1e-12, "seed {seed}: |z(0)| = {norm}");
@@ -357,6 +415,45 @@ mod tests {
                 .fold(0.0_f64, |m, x| if x.abs() > m.abs() { x } else { m });
             assert!(largest > 0.0, "seed {seed}: largest component {largest}");
         }
+    }
+
+    /// With rigid functions, G is σ_max of Φ's elastic rows and G_r of its rigid rows, each
+    /// against nalgebra's SVD of those rows alone (an 8×8 Φ, n = 4 functions of which the first
+    /// 2 rigid: rows 0, 1, 4, 5). The rigid rows are made 10³ larger, as a rigid-body drift
+    /// makes them: guards the projection (without it G is the rigid rows' σ_max, 7 higher),
+    /// its rows (the q̇ rows of the rigid functions too), and the optimal state (the elastic
+    /// rows' leading right singular vector).
+    #[test]
+    fn with_rigid_functions_g_leaves_their_rows_out_and_g_r_measures_them() {
+        let (mut p, _) = known(&[4.0, 3.0, 2.5, 2.0, 1.5, 1.0, 0.7, 0.2], 0x70);
+        let rigid_rows = [0, 1, 4, 5];
+        for &r in &rigid_rows {
+            p.phi.row_mut(r).scale_mut(1e3);
+        }
+        p.renormalise(0.0).expect("finite");
+        let mut with_rigid = Propagator::identity(8, 2);
+        with_rigid.phi.copy_from(&p.phi);
+        with_rigid.log_scale = p.log_scale;
+        let rows = |keep: &dyn Fn(usize) -> bool| {
+            let picked: Vec<usize> = (0..8).filter(|&r| keep(r)).collect();
+            DMatrix::from_fn(picked.len(), 8, |i, j| p.phi[(picked[i], j)])
+        };
+        let elastic = rows(&|r| !rigid_rows.contains(&r)).svd(false, true);
+        let rigid = rows(&|r| rigid_rows.contains(&r));
+        let expected_g = p.log_scale + elastic.singular_values.max().ln();
+        let expected_g_r = p.log_scale + rigid.singular_values().max().ln();
+        let g = with_rigid.log_growth();
+        assert!((g - expected_g).abs() < 1e-12, "G {g} vs {expected_g}");
+        let g_r = with_rigid.rigid_log_growth().expect("rigid rows");
+        assert!((g_r - expected_g_r).abs() < 1e-12, "G_r {g_r} vs {expected_g_r}");
+        assert!(g_r > g + 5.0, "the rigid rows dominate this Φ: {g_r} vs {g}");
+        let v = elastic.v_t.expect("V").row(0).transpose();
+        let state = with_rigid.leading().initial_state;
+        let dot: f64 = state.iter().zip(v.iter()).map(|(a, b)| a * b).sum();
+        assert!((dot.abs() - 1.0).abs() < 1e-10, "{dot}");
+        // Without rigid functions nothing is left out and there is no G_r.
+        assert!((p.log_growth() - (p.log_scale + p.phi.singular_values().max().ln())).abs() < 1e-12);
+        assert_eq!(p.rigid_log_growth(), None);
     }
 
     /// G = ln √n + ln(1/√n) + shift for the identity Φ with its log scale moved by `shift`.
@@ -375,7 +472,7 @@ mod tests {
     #[test]
     fn the_onset_is_interpolated_between_samples_and_the_state_is_for_the_next() {
         let threshold = 1000_f64.ln();
-        let mut worst = WorstCase::new(4, threshold);
+        let mut worst = WorstCase::new(4, 0, threshold);
         assert_eq!(worst_case_at(&mut worst, 0.0, 0.0), None);
         assert_eq!(worst_case_at(&mut worst, 1.0, threshold - 1.0), None);
         let onset = worst_case_at(&mut worst, 2.0, threshold + 3.0).expect("crossed");
@@ -396,12 +493,12 @@ mod tests {
     /// sample's time.
     #[test]
     fn without_an_onset_the_state_is_for_the_end() {
-        let mut never = WorstCase::new(2, 10.0);
+        let mut never = WorstCase::new(2, 0, 10.0);
         assert_eq!(worst_case_at(&mut never, 0.5, 1.0), None);
         let mut summary = WorstCaseSummary::default();
         never.finish(7.5, &mut summary);
         assert_eq!(summary.initial_state_time_s, 7.5);
-        let mut at_once = WorstCase::new(2, 1.0);
+        let mut at_once = WorstCase::new(2, 0, 1.0);
         assert_eq!(worst_case_at(&mut at_once, 0.5, 2.0), Some(0.5));
     }
 }
