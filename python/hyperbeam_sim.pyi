@@ -12,8 +12,11 @@ class ScenarioError(Exception):
     """Bad input: names the file, the key and the allowed range (the CLI's exit-2 message)."""
 
 class NumericalError(Exception):
-    """A run stopped by a numerical failure."""
+    """A numerical failure (a run's, or a frozen analysis's)."""
 
+    kind: str
+    """The summary's error.kind: eigen_solve, non_finite, mass_not_positive_definite,
+    step_size_underflow, state_norm, integrator, tracking_stopped; model_state, flight."""
     t_s: float
     mach: float
     speed_m_s: Optional[float]

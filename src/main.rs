@@ -45,7 +45,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = inject_frozen_fault(&cli.command).and_then(|()| match cli.command {
         Command::Modes(args) => args.run(),
         Command::Sweep(args) => args.run(),
         Command::Flight(args) => args.run(),
@@ -55,7 +55,7 @@ fn main() -> ExitCode {
         Command::Figures(args) => hyperbeam::figures::figures_command(&args),
         Command::Completions { shell } => completions(shell),
         Command::Man { out } => man_pages(out.as_deref()),
-    };
+    });
     match result {
         Ok(code) => code,
         // A reader that closed our stdout (`| head`) ends the program quietly and successfully,
@@ -65,6 +65,8 @@ fn main() -> ExitCode {
             eprintln!("error: {}", message(&e));
             if is_output_failure(&e) {
                 Exit::OutputFailure.into()
+            } else if is_numerical_failure(&e) {
+                Exit::NumericalFailure.into()
             } else {
                 Exit::BadInput.into()
             }
@@ -93,6 +95,30 @@ fn is_output_failure(e: &anyhow::Error) -> bool {
                 .downcast_ref::<recorder::RecorderError>()
                 .is_some_and(recorder::RecorderError::is_output_failure)
     })
+}
+
+/// The error, or one of its causes, is a numerical failure (an eigen-solve, a non-finite
+/// matrix, …): exit 1, as a failed run's.
+fn is_numerical_failure(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        matches!(
+            cause.downcast_ref::<structure::StructureError>(),
+            Some(structure::StructureError::Numerical { .. })
+        )
+    })
+}
+
+/// The testing hook (`HYPERBEAM_INJECT_FAULT`) for the commands whose frozen-time analyses
+/// run outside a flight loop; `run` and `study` hand it to their loops themselves.
+fn inject_frozen_fault(command: &Command) -> anyhow::Result<()> {
+    if matches!(
+        command,
+        Command::Modes(_) | Command::Sweep(_) | Command::Figures(_)
+    ) && let Some(fault) = hyperbeam::commands::run::injected_fault()?
+    {
+        structure::inject_into_frozen_analyses(fault);
+    }
+    Ok(())
 }
 
 /// The error, or one of its causes, is a write to a closed pipe.

@@ -1163,6 +1163,7 @@ fn connect_to_a_closed_port_fails_cleanly() {
     assert_eq!(exit.and_then(|e| e.code()), Some(74), "{stderr}");
     let summary = summary_json(dir.path());
     assert_eq!(summary["status"], "failed");
-    let error = summary["error"].as_str().expect("error message");
+    assert_eq!(summary["error"]["kind"], "observer");
+    let error = summary["error"]["message"].as_str().expect("error message");
     assert!(error.contains(&url), "{error}");
 }

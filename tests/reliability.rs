@@ -122,19 +122,27 @@ with open(sys.argv[1], "rb") as f:
 /// to that point are finalised under their normal names and `summary.json` says "failed".
 #[test]
 fn numerical_failures_finalise_the_recordings() {
-    // (fault, integrator, fault time, words the error must contain)
+    // (fault, integrator, fault time, the error's kind, words the error must contain)
     let cases = [
         (
             "nonfinite",
             "fast",
             0.25,
+            "non_finite",
             vec!["K(6,6) = NaN", "elastic mode 6"],
         ),
-        ("eigen", "fast", 0.25, vec!["eigen-solve", "12x12"]),
+        (
+            "eigen",
+            "fast",
+            0.25,
+            "eigen_solve",
+            vec!["eigen-solve", "12x12"],
+        ),
         (
             "stiff",
             "fast",
             0.25,
+            "step_size_underflow",
             vec!["fast integrator step-size underflow", "elastic mode"],
         ),
         // Dop853 takes about 1 s per 0.1 s of flight: fail it early.
@@ -142,10 +150,11 @@ fn numerical_failures_finalise_the_recordings() {
             "stiff",
             "reference",
             0.05,
+            "step_size_underflow",
             vec!["reference integrator (Dop853): step-size underflow"],
         ),
     ];
-    for (kind, integrator, from_s, words) in cases {
+    for (kind, integrator, from_s, error_kind, words) in cases {
         let name = format!("{kind}-{integrator}");
         let dir = tempfile::tempdir().expect("tempdir");
         let fault = format!("{kind}@{from_s}");
@@ -166,11 +175,20 @@ fn numerical_failures_finalise_the_recordings() {
         let summary = summary_json(dir.path());
         assert_eq!(summary["status"], "failed", "{name}");
         assert_eq!(summary["injected_fault"], fault.as_str(), "{name}");
-        let error = summary["error"].as_str().expect("error");
-        // t, then the flight state, then what failed in which mode.
-        for word in ["numerical failure at t = ", "v = ", "Mach ", "fuel "]
-            .iter()
-            .chain(&words)
+        // The error's kind, its time, and a message with t, the kind, the flight state and
+        // what failed in which mode.
+        assert_eq!(summary["error"]["kind"], error_kind, "{name}");
+        let error = summary["error"]["message"].as_str().expect("error");
+        let kind_in_message = format!("({error_kind}): ");
+        for word in [
+            "numerical failure at t = ",
+            &kind_in_message,
+            "v = ",
+            "Mach ",
+            "fuel ",
+        ]
+        .iter()
+        .chain(&words)
         {
             assert!(error.contains(word), "{name}: `{word}` not in: {error}");
         }
@@ -179,6 +197,7 @@ fn numerical_failures_finalise_the_recordings() {
             .next()
             .and_then(|t| t.parse().ok())
             .expect("t in the message");
+        assert_eq!(summary["error"]["t_s"].as_f64(), Some(t_fail), "{name}");
         // The fault starts at from_s; the failure is reported within one output interval.
         assert!(
             (from_s..from_s + 1e-3 + 1e-12).contains(&t_fail),
@@ -204,6 +223,52 @@ fn numerical_failures_finalise_the_recordings() {
 }
 
 /// Bad values of the testing hook itself are bad input: exit 2, nothing written.
+/// `command` with the frozen-time eigen-solve forced to fail: exit 1 (a numerical failure,
+/// not bad input), the kind and the time in the message, no panic.
+fn frozen_command_fails_numerically(command: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args(command)
+        .env("HYPERBEAM_INJECT_FAULT", "eigen@0")
+        .output()
+        .expect("hyperbeam");
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{command:?}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{command:?}: {stderr}");
+    assert!(
+        stderr.contains("error: numerical failure at t = 0 s (eigen_solve): "),
+        "{command:?}: {stderr}"
+    );
+    stderr
+}
+
+/// Defect guarded: a failed eigen-solve in `modes` reported as bad input (exit 2), or without
+/// its kind.
+#[test]
+fn modes_exits_1_when_the_eigen_solve_fails() {
+    frozen_command_fails_numerically(&["modes", "--mach", "2"]);
+}
+
+/// Defect guarded: as for `modes`, in a sweep's parallel analyses.
+#[test]
+fn sweep_exits_1_when_the_eigen_solve_fails() {
+    frozen_command_fails_numerically(&["sweep", "--mach", "0:3:0.5"]);
+}
+
+/// Defect guarded: as for `modes`, in the figures; and no figure under a final name.
+#[test]
+fn figures_exits_1_when_the_eigen_solve_fails() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("figures");
+    frozen_command_fails_numerically(&["figures", "--out", out.to_str().expect("path")]);
+    let written: Vec<String> = std::fs::read_dir(&out)
+        .map(|d| {
+            d.map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    assert!(written.is_empty(), "{written:?}");
+}
+
 #[test]
 fn bad_fault_specification_is_rejected() {
     let dir = tempfile::tempdir().expect("tempdir");

@@ -403,7 +403,10 @@ print(json.dumps(t.column("analysis.modes").to_pylist()))
     assert_eq!(ty("case"), "int64");
     assert_eq!(ty("flight.accel_m_s2"), "double");
     assert_eq!(ty("analysis.modes"), "int64");
-    assert_eq!((ty("status"), ty("error")), ("string", "string"));
+    assert_eq!(
+        (ty("status"), ty("error_kind"), ty("error")),
+        ("string", "string", "string")
+    );
     assert_eq!(
         (ty("steps"), ty("wall_s"), ty("onset_time_s")),
         ("int64", "double", "double")
@@ -412,6 +415,7 @@ print(json.dumps(t.column("analysis.modes").to_pylist()))
         !schema["case"].1
             && !schema["status"].1
             && schema["error"].1
+            && schema["error_kind"].1
             && schema["divergence_mach"].1
     );
     assert_eq!(
@@ -421,6 +425,7 @@ print(json.dumps(t.column("analysis.modes").to_pylist()))
     assert_eq!(lines[2], "[4, 6, 4, 6]");
     // Two failed cases have an error; the 0.8 Mach flights reach neither critical speed.
     assert_eq!(schema["error"].2, 2);
+    assert_eq!(schema["error_kind"].2, 2);
     assert_eq!(schema["divergence_mach"].2, 4);
     assert_eq!(schema["final_log_growth"].2, 0);
     let rows = csv_rows(&out.join("cases.csv"));
@@ -428,6 +433,13 @@ print(json.dumps(t.column("analysis.modes").to_pylist()))
         rows[0]["error"].contains("K(4,4) = NaN"),
         "{}",
         rows[0]["error"]
+    );
+    assert_eq!(
+        (
+            rows[0]["error_kind"].as_str(),
+            rows[2]["error_kind"].as_str()
+        ),
+        ("non_finite", "")
     );
 }
 
@@ -1128,6 +1140,7 @@ fn a_study_whose_cases_all_fail_writes_every_failed_row() {
         assert_eq!(row["case"], k.to_string());
         assert_eq!(row["status"], "failed", "{row:?}");
         assert!(row["error"].contains("= NaN"), "{row:?}");
+        assert_eq!(row["error_kind"], "non_finite", "{row:?}");
         assert!(row["onset_time_s"].is_empty(), "{row:?}");
         assert!(stdout.contains(&format!("case {k} failed")), "{stdout}");
     }

@@ -221,15 +221,23 @@ fn with_rigid_functions_the_worst_case_onset_is_elastic_and_converges_in_n() {
         assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);
         let found = summary.worst_case.expect("worst case");
         let onset = found.onset.expect("G reaches ln 1000 by 0.8 s").time_s;
-        assert!(onset > 0.5, "n = {n}: worst-case onset {onset} s, a rigid-body one");
+        assert!(
+            onset > 0.5,
+            "n = {n}: worst-case onset {onset} s, a rigid-body one"
+        );
         onsets.push(onset);
-        let g_r = found.rigid_body_final_log_growth.expect("G_r with rigid functions");
+        let g_r = found
+            .rigid_body_final_log_growth
+            .expect("G_r with rigid functions");
         let g = samples.last().expect("samples").log_growth;
         // ½ ln(e^{2G} + e^{2G_r}) without overflow (both are in the thousands).
         let (a, b) = (2.0 * found.final_log_growth, 2.0 * g_r);
         let top = a.max(b);
         let bound = 0.5 * (top + ((a - top).exp() + (b - top).exp()).ln());
-        assert!(g <= bound + 1e-9, "n = {n}: g {g} > ½ ln(e^2G + e^2G_r) = {bound}");
+        assert!(
+            g <= bound + 1e-9,
+            "n = {n}: g {g} > ½ ln(e^2G + e^2G_r) = {bound}"
+        );
     }
     let (low, high) = onsets
         .iter()
@@ -237,7 +245,10 @@ fn with_rigid_functions_the_worst_case_onset_is_elastic_and_converges_in_n() {
     assert!(high / low < 1.03, "onsets over n = 2, 4, 6, 10: {onsets:?}");
     let (paper, _) = run_collect(&boost(), Some(0.3), |_| {});
     let paper = paper.worst_case.expect("worst case");
-    assert_eq!(paper.rigid_body_final_log_growth, None, "no G_r without rigid functions");
+    assert_eq!(
+        paper.rigid_body_final_log_growth, None,
+        "no G_r without rigid functions"
+    );
 }
 
 /// `analysis.worst_case = false` leaves g and every other number as they are and reports no

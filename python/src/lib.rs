@@ -30,8 +30,18 @@ create_exception!(
     hyperbeam_sim,
     NumericalError,
     PyException,
-    "A run stopped by a numerical failure. Attributes: t_s, mach, speed_m_s, accel_m_s2, fuel_kg_m (the flight state then) and result (the RunResult up to the failure)."
+    "A numerical failure. Attributes: kind (the summary's error.kind: eigen_solve, non_finite, mass_not_positive_definite, step_size_underflow, state_norm, integrator, tracking_stopped; model_state, flight) and t_s; from a run also mach, speed_m_s, accel_m_s2, fuel_kg_m (the flight state then) and result (the RunResult up to the failure)."
 );
+
+/// `NumericalError` for `e`, with its kind and time.
+fn numerical_error(py: Python<'_>, e: &structure::StructureError) -> PyErr {
+    let err = NumericalError::new_err(message(e));
+    let value = err.value(py);
+    let set = value
+        .setattr("kind", e.kind_name())
+        .and_then(|()| value.setattr("t_s", e.t_s()));
+    set.err().unwrap_or(err)
+}
 
 /// The error and its causes, each cause added unless the text before holds it already (the
 /// CLI's `error:` line).
@@ -387,7 +397,7 @@ impl Model {
         )?;
         let frozen = py
             .detach(|| analyze_load(&self.model, &load, 0.0))
-            .map_err(|e| NumericalError::new_err(message(&e)))?;
+            .map_err(|e| numerical_error(py, &e))?;
         let tracked = ModeTracker::new().track(&frozen, self.model.basis().rigid_count());
         let out = PyDict::new(py);
         let column = |f: fn(&structure::tracking::TrackedMode) -> f64| {
@@ -801,8 +811,10 @@ fn run(
             "run interrupted",
         )),
         RunStatus::Failed => {
-            let err = NumericalError::new_err(summary.error.clone().unwrap_or_default());
+            let error = summary.error.as_ref();
+            let err = NumericalError::new_err(error.map_or(String::new(), |e| e.message.clone()));
             let value = err.value(py);
+            value.setattr("kind", error.map(|e| e.kind))?;
             value.setattr("t_s", summary.t_end_s)?;
             value.setattr("mach", summary.mach_end)?;
             value.setattr("speed_m_s", state.as_ref().map(|f| f.speed_m_s))?;

@@ -155,12 +155,13 @@ def test_a_numerical_failure_raises_with_the_flight_state(tmp_path):
         try:
             hb.run(hb.Scenario.load({str(path)!r}))
         except hb.NumericalError as e:
-            print(json.dumps([str(e), e.t_s, e.mach, e.speed_m_s, e.accel_m_s2, list(e.fuel_kg_m), e.result.summary["status"], float(e.result.t[-1])]))
+            print(json.dumps([str(e), e.kind, e.t_s, e.mach, e.speed_m_s, e.accel_m_s2, list(e.fuel_kg_m), e.result.summary["status"], float(e.result.t[-1])]))
         """
     )
     got = json.loads(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout)
-    message, t_s, mach, speed, accel, fuel, status, last_sample = got
-    assert message == expected["error"]
+    message, kind, t_s, mach, speed, accel, fuel, status, last_sample = got
+    assert (message, kind) == (expected["error"]["message"], expected["error"]["kind"])
+    assert kind == "non_finite"
     assert (t_s, mach, status) == (expected["t_end_s"], expected["mach_end"], "failed")
     # The flight state at the failure against the boost's closed form (from rest at 200 m/s²,
     # 250.8 kg/m burning at 8.4 kg/(m s) on region ab), not through the constants it is made of.

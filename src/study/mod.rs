@@ -147,7 +147,7 @@ impl StudyRunArgs {
                 "  case {} failed ({}): {}",
                 row.case,
                 plan.describe(&row.values),
-                row.error.as_deref().unwrap_or("")
+                row.error.as_ref().map_or("", |e| e.message.as_str())
             )?;
         }
         stdout.flush()?;

@@ -460,7 +460,7 @@ fn run_case(
                 .fault(fault)
                 .tracking(tracking)
                 .run(&mut Fanout::new(), cancel);
-            return Ok(CaseRow::from_summary(case, values.clone(), &summary, None));
+            return Ok(CaseRow::from_summary(case, values.clone(), &summary));
         }
         let case_dir = dir.join("cases").join(format!("{case:06}"));
         ensure_writable_dir(&case_dir).map_err(|e| CaseFailure::Output(e.into()))?;
@@ -492,12 +492,11 @@ fn run_case(
             case,
             values.clone(),
             &executed.summary,
-            None,
         ))
     }));
     match outcome {
         Ok(Ok(row)) => Ok(row),
-        Ok(Err(CaseFailure::Row(message))) => Ok(CaseRow::failed(case, values, message)),
+        Ok(Err(CaseFailure::Row(message))) => Ok(CaseRow::failed(case, values, "input", message)),
         Ok(Err(CaseFailure::Output(e))) => Err(e),
         Err(panic) => {
             let message = panic
@@ -508,6 +507,7 @@ fn run_case(
             Ok(CaseRow::failed(
                 case,
                 values,
+                "internal",
                 format!("internal error (a bug: please report it): {message}"),
             ))
         }

@@ -58,6 +58,16 @@ impl CaseStatus {
     }
 }
 
+/// Why a case failed: the `error_kind` and `error` columns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseError {
+    /// The run's [`structure::simulation::RunError::kind`] (`eigen_solve`, `non_finite`, …),
+    /// `input` when the case's scenario was refused, `internal` for a bug.
+    pub kind: String,
+    /// The whole message.
+    pub message: String,
+}
+
 /// One case's row.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseRow {
@@ -68,7 +78,7 @@ pub struct CaseRow {
     /// How it ended.
     pub status: CaseStatus,
     /// Why it failed.
-    pub error: Option<String>,
+    pub error: Option<CaseError>,
     /// [`METRICS`], in that order.
     pub metrics: [Option<f64>; METRICS.len()],
     /// Integration steps.
@@ -79,14 +89,9 @@ pub struct CaseRow {
 
 impl CaseRow {
     /// The row of a run's summary.
-    pub fn from_summary(
-        case: u64,
-        values: Vec<f64>,
-        s: &RunSummary,
-        error: Option<String>,
-    ) -> Self {
+    pub fn from_summary(case: u64, values: Vec<f64>, s: &RunSummary) -> Self {
         let status = match s.status {
-            RunStatus::Completed if error.is_none() => CaseStatus::Completed,
+            RunStatus::Completed => CaseStatus::Completed,
             RunStatus::Interrupted => CaseStatus::Interrupted,
             _ => CaseStatus::Failed,
         };
@@ -95,7 +100,10 @@ impl CaseRow {
             case,
             values,
             status,
-            error: error.or_else(|| s.error.clone()),
+            error: s.error.as_ref().map(|e| CaseError {
+                kind: e.kind.to_string(),
+                message: e.message.clone(),
+            }),
             metrics: [
                 Some(s.final_log_growth),
                 s.onset.map(|i| i.time_s),
@@ -111,13 +119,16 @@ impl CaseRow {
         }
     }
 
-    /// The row of a case that failed before its run could start.
-    pub fn failed(case: u64, values: Vec<f64>, error: String) -> Self {
+    /// The row of a case that failed before its run could start, with the error's kind.
+    pub fn failed(case: u64, values: Vec<f64>, kind: &str, message: String) -> Self {
         Self {
             case,
             values,
             status: CaseStatus::Failed,
-            error: Some(error),
+            error: Some(CaseError {
+                kind: kind.to_string(),
+                message,
+            }),
             metrics: [None; METRICS.len()],
             steps: None,
             wall_s: None,
@@ -171,6 +182,7 @@ impl Columns {
             fields.push(Field::new(&p.key, ty, false));
         }
         fields.push(Field::new("status", DataType::Utf8, false));
+        fields.push(Field::new("error_kind", DataType::Utf8, true));
         fields.push(Field::new("error", DataType::Utf8, true));
         fields.extend(
             METRICS
@@ -213,7 +225,12 @@ impl Columns {
             rows.iter().map(|r| r.status.name()),
         )));
         columns.push(Arc::new(StringArray::from_iter(
-            rows.iter().map(|r| r.error.as_deref()),
+            rows.iter()
+                .map(|r| r.error.as_ref().map(|e| e.kind.as_str())),
+        )));
+        columns.push(Arc::new(StringArray::from_iter(
+            rows.iter()
+                .map(|r| r.error.as_ref().map(|e| e.message.as_str())),
         )));
         for m in 0..METRICS.len() {
             columns.push(Arc::new(Float64Array::from_iter(
@@ -330,12 +347,13 @@ impl Columns {
             });
         }
         let status = strings(1 + p)?;
-        let error = strings(2 + p)?;
+        let error_kind = strings(2 + p)?;
+        let error = strings(3 + p)?;
         let metrics: Vec<Float64Array> = (0..METRICS.len())
-            .map(|m| floats(3 + p + m))
+            .map(|m| floats(4 + p + m))
             .collect::<Result<_>>()?;
-        let steps = ints(3 + p + METRICS.len())?;
-        let wall = floats(4 + p + METRICS.len())?;
+        let steps = ints(4 + p + METRICS.len())?;
+        let wall = floats(5 + p + METRICS.len())?;
         (0..batch.num_rows())
             .map(|r| {
                 Ok(CaseRow {
@@ -343,7 +361,10 @@ impl Columns {
                     values: parameter_columns.iter().map(|c| c.value(r)).collect(),
                     status: CaseStatus::parse(status.value(r))
                         .with_context(|| format!("unknown status {:?}", status.value(r)))?,
-                    error: (!error.is_null(r)).then(|| error.value(r).to_string()),
+                    error: (!error.is_null(r)).then(|| CaseError {
+                        kind: error_kind.value(r).to_string(),
+                        message: error.value(r).to_string(),
+                    }),
                     metrics: std::array::from_fn(|m| optional(&metrics[m], r)),
                     steps: (!steps.is_null(r)).then(|| steps.value(r)),
                     wall_s: optional(&wall, r),
@@ -377,7 +398,13 @@ impl Columns {
             });
         }
         cells.push(r.status.name().to_string());
-        cells.push(r.error.as_deref().map(quote).unwrap_or_default());
+        cells.push(r.error.as_ref().map(|e| quote(&e.kind)).unwrap_or_default());
+        cells.push(
+            r.error
+                .as_ref()
+                .map(|e| quote(&e.message))
+                .unwrap_or_default(),
+        );
         cells.extend(r.metrics.iter().map(|&m| number(m)));
         cells.push(r.steps.map(|s| s.to_string()).unwrap_or_default());
         cells.push(number(r.wall_s));
@@ -624,7 +651,12 @@ mod tests {
                 steps: Some(10_202),
                 wall_s: Some(0.5),
             },
-            CaseRow::failed(1, vec![200.0, 8.0], "M(1,1) = NaN, \"here\"".into()),
+            CaseRow::failed(
+                1,
+                vec![200.0, 8.0],
+                "non_finite",
+                "M(1,1) = NaN, \"here\"".into(),
+            ),
         ]
     }
 

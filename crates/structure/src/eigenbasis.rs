@@ -21,7 +21,7 @@
 //! the caller solves afresh.
 
 use crate::dense::{Lu, gemm};
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
 use crate::modal::eigen_general;
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -91,10 +91,8 @@ impl Eigenbasis {
         t_s: f64,
     ) -> Result<Self, StructureError> {
         let size = values.len();
-        let failed = |message: &str| StructureError::Numerical {
-            t_s,
-            message: message.into(),
-        };
+        let failed =
+            |message: &str| StructureError::numerical(t_s, NumericalKind::EigenSolve, message);
         let mut v = DMatrix::zeros(size, size);
         let (mut blocks, mut ordered) = (Vec::new(), Vec::with_capacity(size));
         let unpaired = "eigenpairs are not the real and conjugate pairs of a real matrix";

@@ -7,6 +7,23 @@
 
 use std::fmt;
 use std::str::FromStr;
+use std::sync::OnceLock;
+
+/// The fault every frozen-time analysis of this process meets ([`inject_into_frozen_analyses`]).
+static FROZEN_ANALYSES: OnceLock<InjectedFault> = OnceLock::new();
+
+/// The testing hook for the commands that run no flight loop (`modes`, `sweep`, `figures`):
+/// from now on every frozen-time analysis of [`crate::frozen`] at a time ≥ `fault.from_s`
+/// (t = 0 in a speed or load sweep) meets `fault` (of kind `eigen`: the eigen-solve fails). Set
+/// once per process; a second call is ignored. A run's loop takes its fault explicitly.
+pub fn inject_into_frozen_analyses(fault: InjectedFault) {
+    let _ = FROZEN_ANALYSES.set(fault);
+}
+
+/// The fault the frozen-time analyses meet, if one was injected.
+pub(crate) fn frozen_analyses_fault() -> Option<&'static InjectedFault> {
+    FROZEN_ANALYSES.get()
+}
 
 /// What goes wrong.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -11,7 +11,8 @@
 //!   [`boundary_identity`]: C + Cᵀ = 2v[ρφφ]₀ˡ.
 
 use crate::assembly::{LoadState, StructuralModel};
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
+use crate::fault::{FaultKind, InjectedFault, frozen_analyses_fault};
 use crate::modal::{FrozenModes, analyze};
 use crate::tracking::{ModeTracker, TrackedMode};
 use rayon::prelude::*;
@@ -39,6 +40,17 @@ pub fn analyze_load(
     t_s: f64,
 ) -> Result<FrozenModes, StructureError> {
     model.check_thermal(t_s, &load.thermal_weights)?;
+    if InjectedFault::hits(frozen_analyses_fault(), FaultKind::EigenSolve, t_s) {
+        return Err(StructureError::numerical(
+            t_s,
+            NumericalKind::EigenSolve,
+            format!(
+                "frozen-time analysis: eigen-solve of the {0}x{0} state matrix failed (injected \
+                 fault)",
+                2 * model.dof()
+            ),
+        ));
+    }
     analyze(&model.assemble(load), model.basis().rigid_count(), t_s)
 }
 

@@ -43,8 +43,8 @@ pub mod vehicle;
 
 pub use assembly::{LoadState, StructuralModel, SystemMatrices, TemperatureProfile};
 pub use basis::{Basis, BasisKind};
-pub use error::StructureError;
-pub use fault::{FaultKind, InjectedFault};
+pub use error::{NumericalKind, StructureError};
+pub use fault::{FaultKind, InjectedFault, inject_into_frozen_analyses};
 pub use modal::{FrozenModes, ModeKind, StateMode, UndampedMode, analyze};
 pub use model::{Aerodynamics, ModelConfig, ModelSwitches, Preset, ThrustModel};
 pub use vehicle::Vehicle;

@@ -12,7 +12,7 @@
 
 use crate::assembly::{SystemMatrices, state_matrix_into};
 use crate::eigenbasis::Eigenbasis;
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Complex number type used for eigenvalues and shapes.
@@ -171,10 +171,11 @@ pub fn eigen_general(
 ) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
     let n = a.nrows();
     if a.iter().any(|x| !x.is_finite()) {
-        return Err(StructureError::Numerical {
+        return Err(StructureError::numerical(
             t_s,
-            message: "non-finite entry in the matrix of the eigenproblem".into(),
-        });
+            NumericalKind::NonFinite,
+            "non-finite entry in the matrix of the eigenproblem",
+        ));
     }
     if n <= SMALL_EIGEN_SIZE
         && let Ok(result) = crate::eigen::eigen_small(a)
@@ -183,10 +184,11 @@ pub fn eigen_general(
     }
     let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
     let evd = faer::linalg::solvers::Eigen::new_from_real(m.as_ref()).map_err(|e| {
-        StructureError::Numerical {
+        StructureError::numerical(
             t_s,
-            message: format!("eigen-solve of a {n}x{n} matrix failed: {e:?}"),
-        }
+            NumericalKind::EigenSolve,
+            format!("eigen-solve of a {n}x{n} matrix failed: {e:?}"),
+        )
     })?;
     let (s, u) = (evd.S(), evd.U());
     let values: Vec<C64> = (0..n).map(|k| s[k]).collect();
@@ -322,10 +324,11 @@ pub fn analyze_from(
     let solved = &mut warm.solved;
     solved.resize_mut(n, 2 * n, 0.0);
     if !m.solve_mass_into(solved) {
-        return Err(StructureError::Numerical {
+        return Err(StructureError::numerical(
             t_s,
-            message: "mass matrix is not positive definite".into(),
-        });
+            NumericalKind::MassNotPositiveDefinite,
+            "mass matrix is not positive definite",
+        ));
     }
     warm.minv_k.resize_mut(n, n, 0.0);
     warm.minv_k.copy_from(&solved.columns(0, n));

@@ -110,7 +110,7 @@ pub fn run_boost(scenario: &Scenario, bar: &ProgressBar) -> Result<BoostRun> {
             "{}: time-domain run {:?}: {}",
             scenario.path.display(),
             summary.status,
-            summary.error.clone().unwrap_or_default()
+            summary.error.as_ref().map_or("", |e| e.message.as_str())
         );
     }
     Ok(BoostRun {

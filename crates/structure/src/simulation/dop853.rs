@@ -7,7 +7,7 @@
 use super::dynamics::Dynamics;
 use super::response::{Response, StepCounts};
 use super::worst_case::Propagator;
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
 use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
 
@@ -160,30 +160,40 @@ fn solve(
         }
         let stats = stats.map_err(|e| {
             use ode_solvers::dop_shared::IntegrationError as E;
-            let (t_s, what) = match e {
-                E::StepSizeUnderflow { x } => (x, "step-size underflow".to_string()),
+            let (t_s, kind, what) = match e {
+                E::StepSizeUnderflow { x } => (
+                    x,
+                    NumericalKind::StepSizeUnderflow,
+                    "step-size underflow".to_string(),
+                ),
                 E::MaxNumStepReached { x, n_step } => (
                     x,
+                    NumericalKind::StepSizeUnderflow,
                     format!("more than {n_step} steps in one output interval"),
                 ),
-                E::StiffnessDetected { x } => (x, "stiffness detected".to_string()),
+                E::StiffnessDetected { x } => (
+                    x,
+                    NumericalKind::Integrator,
+                    "stiffness detected".to_string(),
+                ),
             };
-            StructureError::Numerical {
-                t_s,
-                message: format!("reference integrator (Dop853): {what}"),
-            }
+            StructureError::numerical(t_s, kind, format!("reference integrator (Dop853): {what}"))
         })?;
         counts.taken += stats.accepted_steps as u64;
         counts.redone += stats.rejected_steps as u64;
-        let y = last.ok_or_else(|| StructureError::Numerical {
-            t_s: a,
-            message: "reference integrator produced no state".into(),
+        let y = last.ok_or_else(|| {
+            StructureError::numerical(
+                a,
+                NumericalKind::Integrator,
+                "reference integrator produced no state",
+            )
         })?;
         if (reached - b).abs() > 1e-9 * b.abs().max(1.0) {
-            return Err(StructureError::Numerical {
-                t_s: reached,
-                message: format!("reference integrator stopped at {reached} s before {b} s"),
-            });
+            return Err(StructureError::numerical(
+                reached,
+                NumericalKind::Integrator,
+                format!("reference integrator stopped at {reached} s before {b} s"),
+            ));
         }
         Ok((y, steps_taken))
     }

@@ -2,7 +2,7 @@
 //! (docs/model.md §5), through the flight state, the load and the assembly of M, C, K.
 
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices, state_matrix_into};
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
 use crate::fault::{FaultKind, InjectedFault};
 use nalgebra::{DMatrix, DVector};
 use trajectory::{FlightIntegrator, FlightState};
@@ -77,13 +77,14 @@ impl<'a> Dynamics<'a> {
         }
         self.check_finite(t)?;
         if !self.matrices.solve_mass_into(&mut self.solved) {
-            return Err(StructureError::Numerical {
-                t_s: t,
-                message: format!(
+            return Err(StructureError::numerical(
+                t,
+                NumericalKind::MassNotPositiveDefinite,
+                format!(
                     "mass matrix not positive definite (Mach {:.3}, fuel {:?} kg/m)",
                     f.mach, f.fuel_kg_m
                 ),
-            });
+            ));
         }
         state_matrix_into(&self.solved, Some(self.omega0.as_slice()), a);
         if self.fault_hits(FaultKind::Stiff, t) {
@@ -107,15 +108,16 @@ impl<'a> Dynamics<'a> {
                         basis_function_label(j, self.rigid)
                     )
                 };
-                return Err(StructureError::Numerical {
-                    t_s: t,
-                    message: format!(
+                return Err(StructureError::numerical(
+                    t,
+                    NumericalKind::NonFinite,
+                    format!(
                         "{name}({},{}) = {} ({functions}) in the time integration",
                         i + 1,
                         j + 1,
                         matrix[(i, j)]
                     ),
-                });
+                ));
             }
         }
         Ok(())
@@ -129,13 +131,14 @@ impl<'a> Dynamics<'a> {
             return Ok(norm);
         }
         let component = z.iter().position(|x| !x.is_finite()).unwrap_or(0);
-        Err(StructureError::Numerical {
-            t_s: t,
-            message: format!(
+        Err(StructureError::numerical(
+            t,
+            NumericalKind::StateNorm,
+            format!(
                 "fast integrator: state norm became {norm} (first bad entry: {})",
                 state_component_label(component, self.omega0.len(), self.rigid)
             ),
-        })
+        ))
     }
 
     /// `e` with the flight state at its time attached (when that state can be computed).
@@ -171,8 +174,9 @@ pub(super) fn state_component_label(i: usize, n: usize, rigid: usize) -> String 
 /// Attach the flight state to a numerical error.
 pub(super) fn with_state(e: StructureError, f: &FlightState) -> StructureError {
     match e {
-        StructureError::Numerical { t_s, message } => StructureError::Numerical {
+        StructureError::Numerical { t_s, kind, message } => StructureError::Numerical {
             t_s,
+            kind,
             message: format!(
                 "{message} (v = {:.3} m/s, Mach {:.4}, accel {:.3} m/s2, fuel {:?} kg/m)",
                 f.speed_m_s, f.mach, f.accel_m_s2, f.fuel_kg_m

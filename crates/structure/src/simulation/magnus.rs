@@ -13,7 +13,7 @@ use super::dynamics::{Dynamics, state_component_label};
 use super::response::{Response, StepCounts};
 use super::worst_case::{Propagator, normalise};
 use crate::dense::gemm;
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
 use crate::expm::Expm;
 use nalgebra::{DMatrix, DVector};
 
@@ -88,14 +88,15 @@ fn magnus_step(
         worst_component: work.error.iamax(),
     };
     if !step.error.is_finite() {
-        return Err(StructureError::Numerical {
-            t_s: t,
-            message: format!(
+        return Err(StructureError::numerical(
+            t,
+            NumericalKind::NonFinite,
+            format!(
                 "fast integrator: error estimate is {} (largest in the {})",
                 step.error,
                 state_component_label(step.worst_component, dynamics.omega0.len(), dynamics.rigid)
             ),
-        });
+        ));
     }
     if step.error > work.tolerance {
         return Ok((step, false));
@@ -113,9 +114,12 @@ fn magnus_step(
     } else {
         work.expm.apply(&work.omega, &work.z, &mut work.z_next)
     };
-    exponentiated.ok_or_else(|| StructureError::Numerical {
-        t_s: t,
-        message: "fast integrator: the Padé denominator of exp(Ω) is singular".into(),
+    exponentiated.ok_or_else(|| {
+        StructureError::numerical(
+            t,
+            NumericalKind::Integrator,
+            "fast integrator: the Padé denominator of exp(Ω) is singular",
+        )
     })?;
     Ok((step, true))
 }
@@ -178,15 +182,16 @@ impl Magnus {
                     counts.redone += k;
                     continue;
                 }
-                return Err(StructureError::Numerical {
-                    t_s: t,
-                    message: format!(
+                return Err(StructureError::numerical(
+                    t,
+                    NumericalKind::StepSizeUnderflow,
+                    format!(
                         "fast integrator step-size underflow: error estimate {error:e} > tolerance \
                      {tolerance:e} with h = {h:e} s ({MAX_SUBSTEPS} steps per interval); largest \
                      in the {}",
                         state_component_label(component, dynamics.omega0.len(), dynamics.rigid)
                     ),
-                });
+                ));
             }
             counts.taken += k;
             response.z.copy_from(&work.z);

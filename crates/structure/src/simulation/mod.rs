@@ -35,7 +35,9 @@ mod tracking_thread;
 mod worst_case;
 
 pub use config::{AnalysisConfig, InitialState, IntegratorKind, MAX_MODES};
-pub use summary::{FlightInstant, PeakWallTemperature, RunStatus, RunSummary, WorstCaseSummary};
+pub use summary::{
+    FlightInstant, PeakWallTemperature, RunError, RunStatus, RunSummary, WorstCaseSummary,
+};
 
 use crate::assembly::StructuralModel;
 use crate::error::StructureError;
@@ -117,7 +119,7 @@ impl<'a> Simulation<'a> {
         let mut steps = StepCounts::default();
         if let Err(e) = self.run_inner(observer, cancel, &mut summary, &mut steps) {
             summary.status = RunStatus::Failed;
-            summary.error = Some(e.to_string());
+            summary.error = Some(RunError::of(&e, summary.t_end_s));
         }
         summary.steps = steps.taken;
         summary.rejected_steps = steps.redone;
@@ -130,10 +132,14 @@ impl<'a> Simulation<'a> {
                 t_s: summary.t_end_s,
                 source: e,
             };
-            // The first failure first; an observer's failure to finish is kept after it.
+            // The first failure first (and its kind); an observer's failure to finish is kept
+            // after it.
             summary.error = Some(match summary.error.take() {
-                Some(first) => format!("{first}; then {observer}"),
-                None => observer.to_string(),
+                Some(mut first) => {
+                    first.message = format!("{}; then {observer}", first.message);
+                    first
+                }
+                None => RunError::of(&observer, summary.t_end_s),
             });
         }
         summary
@@ -239,15 +245,13 @@ impl<'a> Simulation<'a> {
             ),
             growth_window,
             response,
-            worst_case: config
-                .worst_case
-                .then(|| {
-                    WorstCase::new(
-                        dynamics_size,
-                        model.basis().rigid_count(),
-                        config.onset_threshold.ln(),
-                    )
-                }),
+            worst_case: config.worst_case.then(|| {
+                WorstCase::new(
+                    dynamics_size,
+                    model.basis().rigid_count(),
+                    config.onset_threshold.ln(),
+                )
+            }),
             temperature_grid: flight.temperature_grid(temperature_x.iter().map(|x| x / l)),
             outputs: OutputClock::new(flight, config.response_rate_hz),
         })

@@ -1,7 +1,7 @@
 //! The evolving response: the normalised state z, its log-amplification g, the finite-time
 //! growth rate, and the sample the observers receive (docs/model.md §5).
 
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
 use nalgebra::DVector;
 use std::collections::VecDeque;
 
@@ -34,10 +34,11 @@ impl Response {
     pub(super) fn renormalise(&mut self, t: f64) -> Result<(), StructureError> {
         let norm = self.z.norm();
         if !(norm.is_finite() && norm > 0.0) {
-            return Err(StructureError::Numerical {
-                t_s: t,
-                message: format!("state norm became {norm} (non-finite or zero)"),
-            });
+            return Err(StructureError::numerical(
+                t,
+                NumericalKind::StateNorm,
+                format!("state norm became {norm} (non-finite or zero)"),
+            ));
         }
         self.z /= norm;
         self.log_growth += norm.ln();

@@ -27,13 +27,42 @@ pub enum RunStatus {
     Failed,
 }
 
+/// Why a run failed: `{"kind", "t_s", "message"}` in `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunError {
+    /// [`crate::StructureError::kind_name`]: a numerical kind (`eigen_solve`, `non_finite`, …),
+    /// `model_state`, `flight` or `observer`.
+    pub kind: &'static str,
+    /// The simulation time of the failure (s).
+    pub t_s: f64,
+    /// The whole message, the kind and the time in it.
+    pub message: String,
+}
+
+impl RunError {
+    /// The summary's account of `e`; `t_end_s` when `e` names no time.
+    pub fn of(e: &crate::StructureError, t_end_s: f64) -> Self {
+        Self {
+            kind: e.kind_name(),
+            t_s: e.t_s().unwrap_or(t_end_s),
+            message: e.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
 /// The outcome of a run (`summary.json`).
 #[derive(Clone, Debug, Serialize)]
 pub struct RunSummary {
     /// How it ended.
     pub status: RunStatus,
     /// Why it failed, if it did.
-    pub error: Option<String>,
+    pub error: Option<RunError>,
     /// Integrator used.
     pub integrator: IntegratorKind,
     /// Elastic modes.

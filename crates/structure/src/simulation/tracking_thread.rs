@@ -7,7 +7,7 @@
 
 use super::dynamics::with_state;
 use crate::assembly::{LoadState, StructuralModel, SystemMatrices};
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
 use crate::fault::{FaultKind, InjectedFault};
 use crate::modal::{FrozenModes, WarmStart, analyze_from};
 use crate::tracking::{ModeTracker, TrackedMode};
@@ -119,15 +119,16 @@ impl<'a> Producer<'a> {
         model.check_thermal(t_s, &f.thermal_weights)?;
         model.assemble_into(&LoadState::from_flight(&f), &mut self.matrices);
         let frozen = if InjectedFault::hits(self.fault.as_ref(), FaultKind::EigenSolve, t_s) {
-            Err(StructureError::Numerical {
+            Err(StructureError::numerical(
                 t_s,
-                message: format!(
+                NumericalKind::EigenSolve,
+                format!(
                     "frozen-time analysis: eigen-solve of the {0}x{0} state matrix (all {1} \
                      basis functions) failed (injected fault)",
                     2 * model.dof(),
                     model.dof()
                 ),
-            })
+            ))
         } else {
             analyze_from(&self.matrices, rigid, t_s, &mut self.warm)
         }
@@ -239,9 +240,12 @@ impl<'a> TrackingStream<'a> {
                 Source::Thread { receiver, .. } => receiver.recv().ok(),
                 Source::Inline(producer) => producer.next_batch(),
             }
-            .ok_or_else(|| StructureError::Numerical {
-                t_s,
-                message: "frozen-time tracking stopped".into(),
+            .ok_or_else(|| {
+                StructureError::numerical(
+                    t_s,
+                    NumericalKind::TrackingStopped,
+                    "frozen-time tracking stopped",
+                )
             })?;
             self.pending.extend(batch);
         }

@@ -13,7 +13,7 @@
 //! and the finite-time growth exponents come from a full SVD, at the onset and at the end only.
 
 use super::summary::WorstCaseSummary;
-use crate::error::StructureError;
+use crate::error::{NumericalKind, StructureError};
 use nalgebra::{DMatrix, DVector};
 
 /// Most subspace-iteration steps per sample.
@@ -237,10 +237,11 @@ impl Propagator {
 pub(super) fn normalise(phi: &mut DMatrix<f64>, t: f64) -> Result<f64, StructureError> {
     let norm = phi.norm();
     if !(norm.is_finite() && norm > 0.0) {
-        return Err(StructureError::Numerical {
-            t_s: t,
-            message: format!("transition matrix norm became {norm} (non-finite or zero)"),
-        });
+        return Err(StructureError::numerical(
+            t,
+            NumericalKind::StateNorm,
+            format!("transition matrix norm became {norm} (non-finite or zero)"),
+        ));
     }
     phi.unscale_mut(norm);
     Ok(norm.ln())
@@ -445,14 +446,22 @@ mod tests {
         let g = with_rigid.log_growth();
         assert!((g - expected_g).abs() < 1e-12, "G {g} vs {expected_g}");
         let g_r = with_rigid.rigid_log_growth().expect("rigid rows");
-        assert!((g_r - expected_g_r).abs() < 1e-12, "G_r {g_r} vs {expected_g_r}");
-        assert!(g_r > g + 5.0, "the rigid rows dominate this Φ: {g_r} vs {g}");
+        assert!(
+            (g_r - expected_g_r).abs() < 1e-12,
+            "G_r {g_r} vs {expected_g_r}"
+        );
+        assert!(
+            g_r > g + 5.0,
+            "the rigid rows dominate this Φ: {g_r} vs {g}"
+        );
         let v = elastic.v_t.expect("V").row(0).transpose();
         let state = with_rigid.leading().initial_state;
         let dot: f64 = state.iter().zip(v.iter()).map(|(a, b)| a * b).sum();
         assert!((dot.abs() - 1.0).abs() < 1e-10, "{dot}");
         // Without rigid functions nothing is left out and there is no G_r.
-        assert!((p.log_growth() - (p.log_scale + p.phi.singular_values().max().ln())).abs() < 1e-12);
+        assert!(
+            (p.log_growth() - (p.log_scale + p.phi.singular_values().max().ln())).abs() < 1e-12
+        );
         assert_eq!(p.rigid_log_growth(), None);
     }
 
