@@ -2,8 +2,8 @@
 //! tracking at 1 kHz) with the fast integrator, two cases of 10 samples each: with no observer
 //! (the time loop and the frozen-time tracking alone), and with both recorders at their default
 //! rates writing `b.mcap` and `b.rrd` into a temporary directory (the difference is the
-//! recording overhead). Then one run each at n = 20 and n = 40 modes (the targets:
-//! n = 6 ≤ 0.2 s, n = 20 ≤ 2 s, n = 40 ≤ 10 s), no observer, printed with their step counts:
+//! recording overhead). Then one run each at n = 20 and n = 40 modes (targets: n = 6 ≤ 0.2 s,
+//! n = 20 ≤ 2 s, n = 40 ≤ 10 s), no observer, printed with their step counts:
 //! at tens of seconds a run, ten samples of them would take too long for a benchmark one
 //! reruns (`HYPERBEAM_BENCH_MODES="20 40"` by default; empty to skip). With
 //! `HYPERBEAM_BENCH_REFERENCE=1` it also times one run of the reference integrator (Dop853)

@@ -2,8 +2,8 @@
 # What the loads cost a run: scenarios/x51a-boost-ma6.toml (6 modes, worst case on, tracking at
 # 1 kHz, `run --no-mcap --no-rrd`) with `[model] aerodynamics = "piston_theory"` and
 # `thrust = "follower"` against the scenario as committed. With BASELINE=path/to/old/binary it
-# also pairs the committed scenario on this binary against the old one (the terms' redesign
-# must cost nothing with the new terms off).
+# also pairs the committed scenario on this binary against the old one (with the new terms off
+# a change to the terms must cost nothing).
 # The two run in turn, A B A B …, RUNS pairs (default 11); prints each one's median wall time
 # and the median of the pairs' ratios.
 #   benches/loads-cost.sh            (HYPERBEAM=path/to/binary, BASELINE=…, RUNS=N)

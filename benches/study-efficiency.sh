@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Issue 14's study benchmark: a boost study at n = 6 (CASES cases, default 200, over the
+# The study benchmark: a boost study at n = 6 (CASES cases, default 200, over the
 # acceleration), run with --jobs 1 and --jobs 2. Prints, for each:
 #   wall         the study's wall time;
 #   sum wall_s   the sum of its cases' own run times (the table's wall_s);
-#   efficiency   sum wall_s / (jobs x wall), the issue's measure (1 = no time lost between cases);
+#   efficiency   sum wall_s / (jobs x wall), (1 = no time lost between cases);
 #   machinery    (jobs x wall - sum wall_s) / cases: what the study adds per case (checking every
 #                case, building its scenario and model, writing its row), in core time;
 # and the speed-up of --jobs 2 over --jobs 1 (each case already keeps ~1.4 cores busy alone:

@@ -264,6 +264,56 @@ fn the_layering_check_bites() {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The physics crate knows no file format.
+
+/// Crates of file formats and encodings the physics crates (`trajectory`, `structure`) must not
+/// depend on: their results are typed, and the recorder, the scenario crate and the root turn
+/// them into files (the summary's JSON is `recorder::recorded_summary`).
+const FORMAT_CRATES: &[&str] = &["serde_json", "mcap", "rerun", "parquet", "arrow", "csv"];
+
+fn format_dependencies(packages: &BTreeMap<String, String>) -> Vec<String> {
+    let mut out = Vec::new();
+    for physics in ["trajectory", "structure"] {
+        for (kind, dep) in dependencies(&packages[physics]) {
+            if kind == DepKind::Normal && FORMAT_CRATES.contains(&dep.as_str()) {
+                out.push(format!("`{physics}` depends on `{dep}`"));
+            }
+        }
+    }
+    out
+}
+
+/// Invariant: `trajectory` and `structure` depend on no file-format crate (serde_json, mcap,
+/// rerun, parquet, arrow, csv); `serde`'s derives are allowed.
+#[test]
+fn the_physics_crates_depend_on_no_file_format() {
+    let packages: BTreeMap<String, String> = workspace_packages(&root())
+        .into_iter()
+        .map(|(name, (_, text))| (name, text))
+        .collect();
+    let found = format_dependencies(&packages);
+    assert!(found.is_empty(), "{found:#?}");
+}
+
+#[test]
+fn the_file_format_check_bites() {
+    let mut packages: BTreeMap<String, String> = workspace_packages(&root())
+        .into_iter()
+        .map(|(name, (_, text))| (name, text))
+        .collect();
+    let text = packages["structure"].replacen(
+        "[dependencies]\n",
+        "[dependencies]\nserde_json.workspace = true\n",
+        1,
+    );
+    packages.insert("structure".into(), text);
+    assert_eq!(
+        format_dependencies(&packages),
+        ["`structure` depends on `serde_json`"]
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
 // Only the recorder names MCAP and Rerun.
 
 /// The recording formats' crates: only `recorder` names them outside tests.
@@ -427,7 +477,7 @@ fn too_many_arguments_by_file(files: &[(String, String)]) -> BTreeMap<String, us
 
 /// The most `#[allow(clippy::too_many_arguments)]` python/src may hold (its frozen state as
 /// six arguments); it may only fall, to the goal of none.
-const PYTHON_TOO_MANY_ARGUMENTS_AT_MOST: usize = 5;
+const PYTHON_TOO_MANY_ARGUMENTS_AT_MOST: usize = 1;
 
 /// Invariant: `clippy::too_many_arguments` is silenced nowhere outside `python/src`, and there at
 /// most [`PYTHON_TOO_MANY_ARGUMENTS_AT_MOST`] times.
@@ -459,7 +509,10 @@ fn too_many_arguments_is_silenced_only_in_python() {
 #[test]
 fn the_too_many_arguments_check_bites() {
     let python = read(&root().join("python/src/lib.rs"));
-    assert_eq!(too_many_arguments_allows(&python), 5);
+    assert_eq!(
+        too_many_arguments_allows(&python),
+        PYTHON_TOO_MANY_ARGUMENTS_AT_MOST
+    );
     let planted = [(
         "src/commands/state.rs".to_string(),
         "/// A state.\n#[allow(clippy::too_many_arguments)]\nfn f() {}\n".to_string(),
@@ -591,6 +644,63 @@ fn the_module_doc_check_bites() {
     for planted in [above, inner] {
         assert_eq!(undocumented(&[(file.clone(), planted)]), [file.as_str()]);
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Panics outside tests say why they cannot happen.
+
+/// The `.unwrap()` calls, and the `.expect("…")` calls whose message has fewer than four words,
+/// in the non-test part of a source file (before its `#[cfg(test)]`), as `file:line`.
+fn unexplained_panics(file: &str, text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if line.trim() == "#[cfg(test)]" {
+            break;
+        }
+        let code = line.split("//").next().unwrap_or("");
+        let short_expect = code.split(".expect(\"").skip(1).any(|rest| {
+            let message = rest.split('"').next().unwrap_or("");
+            message.split_whitespace().count() < 4
+        });
+        if code.contains(".unwrap()") || short_expect {
+            out.push(format!("{file}:{}", i + 1));
+        }
+    }
+    out
+}
+
+/// Invariant: outside tests no source calls `.unwrap()`, and every `.expect` says in its
+/// message (four words or more) why it cannot fail.
+#[test]
+fn panics_outside_tests_say_why_they_cannot_happen() {
+    let root = root();
+    let found: Vec<String> = library_sources(&root)
+        .iter()
+        .flat_map(|f| unexplained_panics(f, &read(&root.join(f))))
+        .collect();
+    assert!(found.is_empty(), "{found:#?}");
+}
+
+#[test]
+fn the_panic_check_bites() {
+    let file = "crates/structure/src/modal.rs";
+    let real = read(&root().join(file));
+    assert!(unexplained_panics(file, &real).is_empty());
+    let unwrap = real.replacen("let n = a.nrows();", "let n = Some(a.nrows()).unwrap();", 1);
+    let short = real.replacen(
+        "let n = a.nrows();",
+        "let n = Some(a.nrows()).expect(\"n\");",
+        1,
+    );
+    for planted in [unwrap, short] {
+        assert_ne!(planted, real, "nothing planted");
+        assert_eq!(unexplained_panics(file, &planted).len(), 1);
+    }
+    let test_only = format!("{real}\nfn f() {{ Some(1).unwrap(); }}\n");
+    assert!(
+        unexplained_panics(file, &test_only).is_empty(),
+        "after #[cfg(test)]"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -469,6 +469,47 @@ fn bad_arguments_exit_2_with_a_message() {
     }
 }
 
+/// Guards against a value of the frozen state that reaches the analysis out of its range, or
+/// is refused naming another option or range: each of `modes`' and `sweep`'s values (in
+/// `sweep` one value beside a swept range) just past its range exits 2 naming the option and
+/// the range, the ranges written here from the flight's own limits (speed ≤ 100 km/s,
+/// |v̇| ≤ 1e5 m/s², fuel ≤ 1e6 kg/m, the speed of sound in [1, 1e4] m/s, US76's 0–86 km) and
+/// Ma ≤ 100.
+#[test]
+fn every_frozen_state_value_past_its_range_is_refused_naming_option_and_range() {
+    let boost = boost();
+    let scenario = boost.to_str().expect("utf8 path");
+    for (option, bad, range) in [
+        ("--mach", "100.5", "[0, 100]"),
+        ("--speed-m-s", "100001", "[0, 100000]"),
+        ("--accel-m-s2", "-100001", "[-100000, 100000]"),
+        ("--fuel-kg-m", "2e6", "[0, 1e6]"),
+        ("--thermal-mach", "101", "[0, 100]"),
+        ("--speed-of-sound-m-s", "0.5", "[1, 10000]"),
+        ("--altitude-m", "-1", "[0, 86000]"),
+    ] {
+        let mut commands = vec![vec!["modes", "--scenario", scenario, option, bad]];
+        if option != "--speed-m-s" {
+            let range_of_another = match option {
+                "--mach" => ["--accel-m-s2", "0:10:5"],
+                _ => ["--mach", "0:1:0.5"],
+            };
+            let mut sweep = vec!["sweep", "--scenario", scenario, option, bad];
+            sweep.extend(range_of_another);
+            commands.push(sweep);
+        }
+        for args in commands {
+            let out = hyperbeam(&args);
+            assert_eq!(out.status.code(), Some(2), "{args:?}");
+            assert_eq!(
+                String::from_utf8_lossy(&out.stderr).trim_end(),
+                format!("error: {option} = {bad}: must be a number in {range}"),
+                "{args:?}"
+            );
+        }
+    }
+}
+
 fn boost() -> std::path::PathBuf {
     common::root().join("scenarios/x51a-boost-ma6.toml")
 }
@@ -1166,4 +1207,18 @@ fn connect_to_a_closed_port_fails_cleanly() {
     assert_eq!(summary["error"]["kind"], "observer");
     let error = summary["error"]["message"].as_str().expect("error message");
     assert!(error.contains(&url), "{error}");
+}
+
+/// The OS error of a missing scenario is said once: it is both in the error's message and its
+/// chained `source()`, and the CLI's line must not repeat it.
+#[test]
+fn a_missing_scenario_names_its_os_error_once() {
+    let out = hyperbeam(&["run", "/nonexistent/scenario.toml", "--no-mcap", "--no-rrd"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(
+        stderr.matches("No such file or directory").count(),
+        1,
+        "{stderr}"
+    );
 }

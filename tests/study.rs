@@ -1163,11 +1163,31 @@ fn a_second_sigint_interrupts_the_cases_in_flight_and_resume_reruns_them() {
     );
     let out = dir.path().join("out");
     let args = study_args(&study, &out);
-    let child = study_until_first_part(&study, &out);
+    let mut child = study_until_first_part(&study, &out);
+    // The second signal only once the first was handled: two SIGINTs sent back to back can
+    // reach a busy process as one (a pending signal is not queued twice).
+    let stderr = child.stderr.take().expect("piped stderr");
+    let (said, heard) = std::sync::mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in std::io::BufRead::lines(std::io::BufReader::new(stderr)) {
+            let line = line.expect("stderr");
+            if line.contains("a second Ctrl-C stops them") {
+                let _ = said.send(());
+            }
+            all.push_str(&line);
+            all.push('\n');
+        }
+        all
+    });
     sigint(&child);
+    heard
+        .recv_timeout(Duration::from_secs(120))
+        .expect("the study says it heard the first Ctrl-C");
     sigint(&child);
     let o = child.wait_with_output().expect("wait");
-    assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+    let stderr = reader.join().expect("stderr reader");
+    assert_eq!(o.status.code(), Some(130), "{stderr}");
     assert!(
         text(&o.stdout).contains("2 interrupted"),
         "{}",

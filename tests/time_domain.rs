@@ -121,7 +121,7 @@ fn fast_matches_reference_on_the_boost() {
 }
 
 /// Fast vs reference at 20 modes (ω_max ≈ 2π·37 kHz: a fast step spans 230 of its periods)
-/// on the boost's first second: g within 1e-4 at every output sample, the requirement,
+/// on the boost's first second: g within 1e-4 at every output sample (the requirement),
 /// and the onset within one output interval. The fast integrator refines its eigenbasis from
 /// step to step (docs/model.md §5), so this also judges the refinement at a size where the
 /// gaps between eigenvalues are small against ‖A_z‖. About a minute (the reference takes
@@ -154,9 +154,9 @@ fn fast_matches_reference_at_20_modes_on_the_first_second() {
 
 /// The fast integrator against Magnus alone (an independent method: fourth order, its own step
 /// control, no eigenbasis) over the whole boost at 6 modes, both at their default tolerance:
-/// g within 5e-5 at every output sample. Measured 2026-12-15: max |Δg| = 1.26e-5 (g_end
-/// 3676.3398535 and 3676.3398530), so the bound is 4× the agreement of the two methods, a
-/// regression guard well inside the 1e-4. It guards the eigenbasis carried from step
+/// g within 5e-5 at every output sample. The two methods agree to max |Δg| = 1.26e-5 (g_end
+/// 3676.3398535 and 3676.3398530), so the bound is 4× their agreement, a regression guard well
+/// inside the requirement of 1e-4. It guards the eigenbasis carried from step
 /// to step (docs/model.md §5): with the Newton step left out (the old basis kept, its whole
 /// drift in R) max |Δg| is 1.19e-4, which the 1 s comparisons with Dop853 above do not see.
 #[test]
@@ -197,15 +197,14 @@ fn max_g_difference(a: &[common::Sample], b: &[common::Sample]) -> f64 {
 /// CI tests cover ≤ 1 s of 10.2): the full boost, both integrators at their default
 /// tolerances (fast 1e-5, Dop853 rtol 1e-10/atol 1e-12), both Completed with every output
 /// sample (t = k/1000 s, k = 0 … 10 200), g within 1e-4 at each (g reaches 3676; 1e-4 is the
-/// issue's requirement, i.e. the amplitude within 0.01 %). The Dop853 run is slow (its step is
+/// requirement, i.e. the amplitude within 0.01 %). The Dop853 run is slow (its step is
 /// bound by the highest mode, ~2.8 kHz): opt-in with `HYPERBEAM_FULL_REFERENCE=1`.
 ///
-/// **It failed** with Magnus as the fast integrator (measured 2026-12-15): max |g_fast − g_ref|
-/// = 2.96e-4 at the default fast tolerance (g_end 3676.339853 vs 3676.339785; 42 000 fast
-/// steps, 10 977 211 Dop853 steps, 5 min 20 s). The eigenframe integrator ends at 3676.339854
-/// (10 202 steps), 6e-7 from Magnus: two independent fast methods agree where Dop853 at rtol
-/// 1e-10 differs by 7e-5, so the reference is the likelier culprit; not re-run with the
-/// eigenframe. The requirement stays.
+/// With Magnus as the integrator it fails: max |g_fast − g_ref| = 2.96e-4 at the default fast
+/// tolerance (g_end 3676.339853 vs 3676.339785; 42 000 Magnus steps, 10 977 211 Dop853 steps,
+/// 5 min 20 s). The eigenframe integrator ends at 3676.339854 (10 202 steps), 6e-7 from Magnus:
+/// two independent fast methods agree where Dop853 at rtol 1e-10 differs by 7e-5, so the
+/// reference is the likelier culprit (docs/convergence.md). The requirement stays.
 #[test]
 fn fast_matches_reference_on_the_whole_boost() {
     if std::env::var("HYPERBEAM_FULL_REFERENCE").as_deref() != Ok("1") {
@@ -514,7 +513,10 @@ fn inline_tracking_gives_the_tracking_threads_numbers_bit_for_bit() {
     let (thread, thread_samples) = run(Tracking::Thread);
     let (inline, inline_samples) = run(Tracking::Inline);
     assert_eq!(thread.status, RunStatus::Completed);
-    assert_eq!(thread.recorded_json(), inline.recorded_json());
+    assert_eq!(
+        recorder::recorded_summary(&thread).expect("JSON"),
+        recorder::recorded_summary(&inline).expect("JSON")
+    );
     assert_eq!(thread_samples.len(), inline_samples.len());
     for (a, b) in thread_samples.iter().zip(&inline_samples) {
         assert_eq!(

@@ -205,14 +205,15 @@ fn no_initial_state_grows_more_than_g_and_the_optimal_one_reaches_it() {
 /// With the rigid-body functions, G leaves out their coordinates (docs/model.md §5). Counted,
 /// an initial pitch and heave rate of the whole vehicle carried the rigid coordinates away and
 /// put G's onset at 0.241 s for every n (docs/convergence.md), long before any elastic growth;
-/// left out, the onset is an elastic one and converges in n: 0.611–0.624 s over n = 2..10 with
-/// this binary, so the four here agree within 3 % and come after 0.5 s, after half of the gap
-/// to g's own onset (0.65–0.67 s). The rigid-body motion is reported apart as G_r, and a
+/// left out, the onset is an elastic one: 0.611–0.624 s over n = 2..10, so the four here agree
+/// within 3 % and come after 0.5 s, more than half way to g's own onset (0.65–0.67 s). (At
+/// n = 20 and 40 it moves to 0.52 and 0.48 s with g's own onset: this basis's model is not
+/// converged there; docs/convergence.md.) The rigid-body motion is reported apart as G_r, and a
 /// unit z(0) splits between the two: ‖z‖² ≤ e^{2G} + e^{2G_r}, checked on g at the end.
 /// Guards the projection in the run (red with G measured on the whole Φ: onsets 0.241 s) and
 /// G_r's presence.
 #[test]
-fn with_rigid_functions_the_worst_case_onset_is_elastic_and_converges_in_n() {
+fn with_rigid_functions_the_worst_case_onset_is_elastic_and_agrees_over_n_2_to_10() {
     let mut scenario = boost();
     scenario.file.model.basis = structure::BasisKind::WithRigidModes;
     let mut onsets = Vec::new();

@@ -9,6 +9,7 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use scenario::keys::BaseScenario;
+use scenario::{FrozenState, FrozenStateInput, Spelling};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -192,8 +193,6 @@ fn _scenario_from_state(text: String, name: String) -> PyResult<Scenario> {
 #[pyclass(frozen, module = "hyperbeam_sim")]
 struct Model {
     model: StructuralModel,
-    /// Initial fuel per region (kg/m).
-    initial_fuel: Vec<f64>,
     /// The scenario's flight, for thermal weights at a Mach.
     scenario: Option<Arc<scenario::Scenario>>,
 }
@@ -206,19 +205,6 @@ fn basis_kind(basis: Option<&str>) -> PyResult<Option<BasisKind>> {
         Some(other) => Err(ScenarioError::new_err(format!(
             "basis = {other:?}: must be \"paper\" or \"with_rigid_modes\""
         ))),
-    }
-}
-
-fn check(name: &str, value: f64, lo: f64, hi: f64) -> PyResult<f64> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(value)
-    } else {
-        Err(ScenarioError::new_err(format!(
-            "{name} = {}: must be a number in [{}, {}]",
-            trajectory::compact(value),
-            trajectory::compact(lo),
-            trajectory::compact(hi)
-        )))
     }
 }
 
@@ -293,108 +279,32 @@ impl Model {
             )));
         }
         Ok(Self {
-            initial_fuel: vehicle.initial_fuel_kg_m(),
             model: StructuralModel::new(&vehicle, config.switches(), modes, profiles),
             scenario: inner,
         })
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn load(
-        &self,
-        mach: Option<f64>,
-        speed_m_s: Option<f64>,
-        accel_m_s2: f64,
-        fuel_kg_m: Option<f64>,
-        thermal_mach: Option<f64>,
-        speed_of_sound_m_s: f64,
-    ) -> PyResult<LoadState> {
+    /// The load of a frozen state on this model: `state` checked by the one constructor the
+    /// CLI's `modes` and `sweep` use too, its messages naming Python's keywords.
+    fn load(&self, state: &FrozenStateInput) -> PyResult<LoadState> {
         if self.model.has_aerodynamics() {
             // The frozen state here has no altitude, so no free-stream density.
             return Err(ScenarioError::new_err(
                 "aerodynamics = \"piston_theory\": a frozen state needs the altitude of its free stream, which modes() and matrices() do not take; use `hyperbeam modes --altitude-m H` (run() flies the scenario's altitude)",
             ));
         }
-        let sound = check("speed_of_sound_m_s", speed_of_sound_m_s, 1.0, 1e4)?;
-        let speed = match (mach, speed_m_s) {
-            (Some(_), Some(_)) => {
-                return Err(ScenarioError::new_err("give mach or speed_m_s, not both"));
-            }
-            (Some(m), None) => check("mach", m, 0.0, 100.0)? * sound,
-            (None, Some(v)) => check("speed_m_s", v, 0.0, 1e5)?,
-            (None, None) => 0.0,
-        };
-        let fuel = match fuel_kg_m {
-            Some(f) => vec![check("fuel_kg_m", f, 0.0, 1e6)?; self.initial_fuel.len()],
-            None => self.initial_fuel.clone(),
-        };
-        let shapes = self
-            .scenario
-            .as_ref()
-            .map_or(0, |s| s.flight.thermal_shapes().len());
-        let thermal_weights = match (thermal_mach, &self.scenario) {
-            (Some(m), Some(s)) if s.flight.has_frozen_thermal_weights() => s
-                .flight
-                .frozen_thermal_weights(check("thermal_mach", m, 0.0, 100.0)?),
-            (Some(_), Some(s)) if s.flight.is_aerothermal() => {
-                return Err(ScenarioError::new_err(
-                    "thermal_mach: this scenario computes its temperatures along the flight ([flight.thermal] mode = \"aerothermal\"), which a frozen state at one Mach does not have",
-                ));
-            }
-            (Some(_), _) => {
-                return Err(ScenarioError::new_err(
-                    "thermal_mach needs a scenario with thermal tables ([flight.thermal] mode = \"tables\")",
-                ));
-            }
-            (None, _) => vec![0.0; shapes],
-        };
-        Ok(LoadState {
-            speed_m_s: speed,
-            accel_m_s2: check("accel_m_s2", accel_m_s2, -1e5, 1e5)?,
-            fuel_kg_m: fuel,
-            thermal_weights,
-            mach: speed / sound,
-            altitude_m: 0.0,
-        })
-    }
-}
-
-#[pymethods]
-impl Model {
-    /// The model of a scenario (its vehicle, model switches, heating profiles and
-    /// `analysis.modes`), of a vehicle file, or of the default vehicle (None); `modes` and
-    /// `basis` ("paper", "with_rigid_modes") override.
-    #[new]
-    #[pyo3(signature = (scenario_or_vehicle = None, modes = None, basis = None))]
-    fn new(
-        scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
-        modes: Option<usize>,
-        basis: Option<&str>,
-    ) -> PyResult<Self> {
-        Self::build(&Source::of(scenario_or_vehicle)?, modes, basis)
+        FrozenState::new(state, Spelling::Keyword)
+            .and_then(|state| state.load(&self.model, self.scenario.as_deref()))
+            .map_err(|e| scenario_error(&e))
     }
 
-    /// Frozen-time modes at one flight state: a dict of numpy arrays by tracked mode.
-    #[pyo3(signature = (mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, speed_of_sound_m_s = 340.0))]
-    #[allow(clippy::too_many_arguments)]
-    fn modes<'py>(
+    /// Frozen-time modes at `state`: a dict of numpy arrays by tracked mode.
+    fn modes_at<'py>(
         &self,
         py: Python<'py>,
-        mach: Option<f64>,
-        speed_m_s: Option<f64>,
-        accel_m_s2: f64,
-        fuel_kg_m: Option<f64>,
-        thermal_mach: Option<f64>,
-        speed_of_sound_m_s: f64,
+        state: &FrozenStateInput,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let load = self.load(
-            mach,
-            speed_m_s,
-            accel_m_s2,
-            fuel_kg_m,
-            thermal_mach,
-            speed_of_sound_m_s,
-        )?;
+        let load = self.load(state)?;
         let frozen = py
             .detach(|| analyze_load(&self.model, &load, 0.0))
             .map_err(|e| numerical_error(py, &e))?;
@@ -439,12 +349,66 @@ impl Model {
         Ok(out)
     }
 
-    /// M, C, K (numpy arrays, n×n) at one flight state.
-    #[pyo3(signature = (mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, speed_of_sound_m_s = 340.0))]
-    #[allow(clippy::too_many_arguments)]
-    fn matrices<'py>(
+    /// M, C, K at `state`.
+    fn matrices_at<'py>(
         &self,
         py: Python<'py>,
+        state: &FrozenStateInput,
+    ) -> PyResult<Matrices<'py>> {
+        let m = self.model.assemble(&self.load(state)?);
+        Ok((
+            m.mass.to_pyarray(py),
+            m.damping.to_pyarray(py),
+            m.stiffness.to_pyarray(py),
+        ))
+    }
+}
+
+#[pymethods]
+impl Model {
+    /// The model of a scenario (its vehicle, model switches, heating profiles and
+    /// `analysis.modes`), of a vehicle file, or of the default vehicle (None); `modes` and
+    /// `basis` ("paper", "with_rigid_modes") override.
+    #[new]
+    #[pyo3(signature = (scenario_or_vehicle = None, modes = None, basis = None))]
+    fn new(
+        scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
+        modes: Option<usize>,
+        basis: Option<&str>,
+    ) -> PyResult<Self> {
+        Self::build(&Source::of(scenario_or_vehicle)?, modes, basis)
+    }
+
+    /// Frozen-time modes at one flight state: a dict of numpy arrays by tracked mode.
+    // The default speed of sound is `trajectory::DEFAULT_SPEED_OF_SOUND_M_S` written out: pyo3
+    // shows a default in the signature (`inspect.signature`, `help`) only when it is a literal,
+    // and `...` for a constant. The Python tests hold every such default to the CLI's.
+    #[pyo3(signature = (mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, speed_of_sound_m_s = 340.0))]
+    fn modes<'py>(
+        slf: &Bound<'py, Self>,
+        mach: Option<f64>,
+        speed_m_s: Option<f64>,
+        accel_m_s2: f64,
+        fuel_kg_m: Option<f64>,
+        thermal_mach: Option<f64>,
+        speed_of_sound_m_s: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let state = FrozenStateInput {
+            mach,
+            speed_m_s,
+            accel_m_s2,
+            fuel_kg_m,
+            thermal_mach,
+            speed_of_sound_m_s,
+            ..FrozenStateInput::default()
+        };
+        slf.get().modes_at(slf.py(), &state)
+    }
+
+    /// M, C, K (numpy arrays, n×n) at one flight state.
+    #[pyo3(signature = (mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, speed_of_sound_m_s = 340.0))]
+    fn matrices<'py>(
+        slf: &Bound<'py, Self>,
         mach: Option<f64>,
         speed_m_s: Option<f64>,
         accel_m_s2: f64,
@@ -452,20 +416,16 @@ impl Model {
         thermal_mach: Option<f64>,
         speed_of_sound_m_s: f64,
     ) -> PyResult<Matrices<'py>> {
-        let load = self.load(
+        let state = FrozenStateInput {
             mach,
             speed_m_s,
             accel_m_s2,
             fuel_kg_m,
             thermal_mach,
             speed_of_sound_m_s,
-        )?;
-        let m = self.model.assemble(&load);
-        Ok((
-            m.mass.to_pyarray(py),
-            m.damping.to_pyarray(py),
-            m.stiffness.to_pyarray(py),
-        ))
+            ..FrozenStateInput::default()
+        };
+        slf.get().matrices_at(slf.py(), &state)
     }
 
     /// Basis functions (rigid + elastic).
@@ -515,61 +475,59 @@ fn cached_model(
     Ok(model)
 }
 
-/// Frozen-time modes of a scenario, a vehicle file or the default vehicle (None) at one
-/// flight state, on a cached model.
-#[pyfunction]
-#[pyo3(signature = (scenario_or_vehicle = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
-#[allow(clippy::too_many_arguments)]
-fn modes<'py>(
-    py: Python<'py>,
-    scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
-    mach: Option<f64>,
-    speed_m_s: Option<f64>,
-    accel_m_s2: f64,
-    fuel_kg_m: Option<f64>,
-    thermal_mach: Option<f64>,
-    modes: Option<usize>,
-    basis: Option<&str>,
-    speed_of_sound_m_s: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    cached_model(scenario_or_vehicle, modes, basis)?.modes(
-        py,
-        mach,
-        speed_m_s,
-        accel_m_s2,
-        fuel_kg_m,
-        thermal_mach,
-        speed_of_sound_m_s,
-    )
+/// Defines the module-level `modes` and `matrices`: `Model.modes` and `Model.matrices` of a
+/// scenario, a vehicle file or the default vehicle (None) on a cached model, at one flight
+/// state. One definition for both, so their keywords are written once. pyo3 takes a
+/// function's keywords only as its parameters (it has no struct argument), so each has ten,
+/// the frozen state's six, the model's three and the GIL token, gathered at once into a
+/// `FrozenStateInput`; `too_many_arguments` is silenced here, for the one definition. The
+/// speed of sound's default is a literal for the reason given at `Model::modes`.
+macro_rules! on_a_cached_model {
+    ($(#[doc = $doc:literal])* $name:ident, $at:ident -> $out:ident) => {
+        $(#[doc = $doc])*
+        #[pyfunction]
+        #[pyo3(signature = (scenario_or_vehicle = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
+        #[allow(clippy::too_many_arguments)]
+        fn $name<'py>(
+            py: Python<'py>,
+            scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
+            mach: Option<f64>,
+            speed_m_s: Option<f64>,
+            accel_m_s2: f64,
+            fuel_kg_m: Option<f64>,
+            thermal_mach: Option<f64>,
+            modes: Option<usize>,
+            basis: Option<&str>,
+            speed_of_sound_m_s: f64,
+        ) -> PyResult<$out<'py>> {
+            let state = FrozenStateInput {
+                mach,
+                speed_m_s,
+                accel_m_s2,
+                fuel_kg_m,
+                thermal_mach,
+                speed_of_sound_m_s,
+                ..FrozenStateInput::default()
+            };
+            cached_model(scenario_or_vehicle, modes, basis)?.$at(py, &state)
+        }
+    };
 }
 
-/// M, C, K of a scenario, a vehicle file or the default vehicle (None) at one flight state,
-/// on a cached model.
-#[pyfunction]
-#[pyo3(signature = (scenario_or_vehicle = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
-#[allow(clippy::too_many_arguments)]
-fn matrices<'py>(
-    py: Python<'py>,
-    scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
-    mach: Option<f64>,
-    speed_m_s: Option<f64>,
-    accel_m_s2: f64,
-    fuel_kg_m: Option<f64>,
-    thermal_mach: Option<f64>,
-    modes: Option<usize>,
-    basis: Option<&str>,
-    speed_of_sound_m_s: f64,
-) -> PyResult<Matrices<'py>> {
-    cached_model(scenario_or_vehicle, modes, basis)?.matrices(
-        py,
-        mach,
-        speed_m_s,
-        accel_m_s2,
-        fuel_kg_m,
-        thermal_mach,
-        speed_of_sound_m_s,
-    )
-}
+/// The modes' dict of numpy arrays.
+type ModesDict<'py> = Bound<'py, PyDict>;
+
+on_a_cached_model!(
+    /// Frozen-time modes of a scenario, a vehicle file or the default vehicle (None) at one
+    /// flight state, on a cached model.
+    modes, modes_at -> ModesDict
+);
+
+on_a_cached_model!(
+    /// M, C, K of a scenario, a vehicle file or the default vehicle (None) at one flight state,
+    /// on a cached model.
+    matrices, matrices_at -> Matrices
+);
 
 /// What a run keeps: every `every`-th response sample and tracking instant, and the events.
 #[derive(Default)]

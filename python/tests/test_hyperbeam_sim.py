@@ -3,6 +3,7 @@ Dask, the GIL and Ctrl-C. Run by .ci/run in the test venv:
 HYPERBEAM_BIN=target/release/hyperbeam python -m pytest python/tests
 """
 
+import inspect
 import json
 import os
 import pickle
@@ -138,6 +139,49 @@ def test_a_vehicle_file_and_the_default_vehicle_give_the_same_modes():
         hb.modes(str(ROOT / "nowhere.toml"), mach=3.0)
     with pytest.raises(TypeError):
         hb.modes(3.0, mach=3.0)
+
+
+# A value just past each frozen-state key's range: (Python keyword, CLI option, value).
+FROZEN_OUT_OF_RANGE = [
+    ("mach", "--mach", 100.5),
+    ("speed_m_s", "--speed-m-s", -2e-7),
+    ("accel_m_s2", "--accel-m-s2", 100001.0),
+    ("fuel_kg_m", "--fuel-kg-m", -5.0),
+    ("thermal_mach", "--thermal-mach", 1e300),
+    ("speed_of_sound_m_s", "--speed-of-sound-m-s", 0.5),
+]
+
+
+@pytest.mark.parametrize("keyword, option, value", FROZEN_OUT_OF_RANGE)
+def test_the_cli_and_python_refuse_a_frozen_value_with_the_same_message(keyword, option, value):
+    """Guards against the two edges checking the frozen state apart: a range or a message of
+    one that drifts from the other's. The CLI's exit-2 message with its option is Python's with
+    its keyword, for both Model.modes and the module's modes and matrices."""
+    path = ROOT / "scenarios/x51a-boost-ma6.toml"
+    done = cli("modes", "--scenario", str(path), option, repr(value), check=False)
+    assert done.returncode == 2, done.stderr
+    cli_message = done.stderr.strip().removeprefix("error: ")
+    assert cli_message.startswith(f"{option} = "), cli_message
+    assert ": must be a number in [" in cli_message, cli_message
+    scenario = hb.Scenario.load(path)
+    for call in (hb.modes, hb.matrices):
+        with pytest.raises(hb.ScenarioError) as raised:
+            call(scenario, **{keyword: value})
+        assert str(raised.value) == keyword + cli_message.removeprefix(option), call
+    with pytest.raises(hb.ScenarioError) as raised:
+        hb.Model(scenario).modes(**{keyword: value})
+    assert str(raised.value) == keyword + cli_message.removeprefix(option)
+
+
+def test_the_default_speed_of_sound_is_the_clis():
+    """Guards against the default of speed_of_sound_m_s drifting from the CLI's (pyo3 shows a
+    default only when it is written as a literal), in the signature or in the numbers."""
+    help_text = cli("modes", "--help").stdout
+    cli_default = float(help_text.split("--speed-of-sound-m-s", 1)[1].split("[default: ", 1)[1].split("]", 1)[0])
+    for function in (hb.modes, hb.matrices, hb.Model.modes, hb.Model.matrices):
+        default = inspect.signature(function).parameters["speed_of_sound_m_s"].default
+        assert default == cli_default, function
+    assert hb.modes(None, mach=2.0)["speed_m_s"] == 2.0 * cli_default
 
 
 def test_a_numerical_failure_raises_with_the_flight_state(tmp_path):

@@ -2,7 +2,7 @@
 
 use super::modes_table::{mode_json, print_modes_table};
 use super::output;
-use super::state::{StateArgs, check_finite};
+use super::state::StateArgs;
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
@@ -30,7 +30,7 @@ pub struct ModesArgs {
 impl ModesArgs {
     /// Analyse and print (text table or JSON).
     pub fn run(&self) -> Result<ExitCode> {
-        let case = self.state.case()?;
+        let case = self.state.case(self.mach, self.speed_m_s)?;
         if let Some((key, _)) = case.ranges.first() {
             anyhow::bail!(
                 "--{}: `modes` analyses one state; give one value (ranges are for `hyperbeam sweep`)",
@@ -38,18 +38,8 @@ impl ModesArgs {
             );
         }
         let sound = case.sound_m_s;
-        let speed = match (self.mach, self.speed_m_s) {
-            (Some(m), _) => {
-                check_finite("mach", m, 0.0, 100.0)?;
-                m * sound
-            }
-            (None, Some(v)) => {
-                check_finite("speed-m-s", v, 0.0, 1e5)?;
-                v
-            }
-            (None, None) => 0.0,
-        };
-        let frozen = analyze_load(&case.model, &case.at_speed(speed), 0.0)?;
+        let speed = case.base.speed_m_s;
+        let frozen = analyze_load(&case.model, &case.base, 0.0)?;
         let rigid = case.model.basis().rigid_count();
         let tracked = ModeTracker::new().track(&frozen, rigid);
         let mut stdout = output::stdout();

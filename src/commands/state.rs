@@ -1,18 +1,18 @@
 //! The flight state of the frozen-time commands (`modes`, `sweep`): vehicle or scenario,
-//! acceleration, fuel, heating, altitude, basis, thrust operator, aerodynamics — checked, and
-//! turned into a model and a load. `--accel-m-s2` and `--fuel-kg-m` take one value, or (in
-//! `sweep`) a range START:STOP:STEP.
+//! acceleration, fuel, heating, altitude, basis, thrust operator, aerodynamics — checked as a
+//! [`FrozenState`] (the one Python's `modes()` and `matrices()` check too), and turned into a
+//! model and a load. `--accel-m-s2` and `--fuel-kg-m` take one value, or (in `sweep`) a range
+//! START:STOP:STEP.
 
 use anyhow::{Result, bail};
 use clap::Args;
-use scenario::Scenario;
+use scenario::{FrozenKey, FrozenState, FrozenStateInput, Scenario, Spelling};
 use std::path::PathBuf;
-use structure::reference::PAPER_SPEED_OF_SOUND_M_S;
 use structure::simulation::MAX_MODES;
 use structure::{
     Aerodynamics, BasisKind, LoadState, ModelConfig, Preset, StructuralModel, ThrustModel, Vehicle,
 };
-use trajectory::us76::{MAX_ALTITUDE_M, MIN_ALTITUDE_M};
+use trajectory::DEFAULT_SPEED_OF_SOUND_M_S;
 
 /// The flight state and model of a frozen-time analysis.
 #[derive(Args, Clone, Debug)]
@@ -52,8 +52,8 @@ pub struct StateArgs {
     #[arg(long, value_enum)]
     basis: Option<BasisArg>,
     /// Speed of sound that defines Mach (m/s).
-    #[arg(long, default_value_t = PAPER_SPEED_OF_SOUND_M_S, allow_hyphen_values = true)]
-    pub speed_of_sound_m_s: f64,
+    #[arg(long, default_value_t = DEFAULT_SPEED_OF_SOUND_M_S, allow_hyphen_values = true)]
+    speed_of_sound_m_s: f64,
 }
 
 /// CLI names of the bases.
@@ -97,31 +97,23 @@ pub enum LoadKey {
 }
 
 impl LoadKey {
-    /// The name in options, JSON keys and CSV headers: `mach`, `accel_m_s2`, `fuel_kg_m`.
-    pub fn name(self) -> &'static str {
+    /// The frozen state's key it is.
+    fn key(self) -> FrozenKey {
         match self {
-            LoadKey::Mach => "mach",
-            LoadKey::AccelMS2 => "accel_m_s2",
-            LoadKey::FuelKgM => "fuel_kg_m",
+            LoadKey::Mach => FrozenKey::Mach,
+            LoadKey::AccelMS2 => FrozenKey::AccelMS2,
+            LoadKey::FuelKgM => FrozenKey::FuelKgM,
         }
+    }
+
+    /// The name in JSON keys and CSV headers: `mach`, `accel_m_s2`, `fuel_kg_m`.
+    pub fn name(self) -> &'static str {
+        self.key().name()
     }
 
     /// The option that sets it.
     pub fn option(self) -> &'static str {
-        match self {
-            LoadKey::Mach => "mach",
-            LoadKey::AccelMS2 => "accel-m-s2",
-            LoadKey::FuelKgM => "fuel-kg-m",
-        }
-    }
-
-    /// The values the option may take.
-    pub fn range(self) -> (f64, f64) {
-        match self {
-            LoadKey::Mach => (0.0, 100.0),
-            LoadKey::AccelMS2 => (-1e5, 1e5),
-            LoadKey::FuelKgM => (0.0, 1e6),
-        }
+        self.key().option()
     }
 }
 
@@ -134,15 +126,15 @@ pub enum Setting {
 }
 
 impl Setting {
-    /// `text` for option `key`, every value in the key's range.
+    /// `text` for option `key`; a range within the key's range (one value is checked with the
+    /// rest of the state, by [`FrozenState::new`]).
     pub fn parse(key: LoadKey, text: &str) -> Result<Setting> {
-        let (lo, hi) = key.range();
+        let [lo, hi] = key.key().range();
         let name = key.option();
         if !text.contains(':') {
             let value = text.trim().parse::<f64>().map_err(|_| {
                 anyhow::anyhow!("--{name} {text}: not a number (nor a range START:STOP:STEP)")
             })?;
-            check_finite(name, value, lo, hi)?;
             return Ok(Setting::Value(value));
         }
         let parts: Vec<&str> = text.split(':').collect();
@@ -187,11 +179,11 @@ impl Setting {
     }
 }
 
-/// What a frozen-time command analyses: a model and a load without its speed.
+/// What a frozen-time command analyses: a model and a load.
 pub struct FrozenCase {
     /// The structural model.
     pub model: StructuralModel,
-    /// The load at v = 0 (acceleration, fuel, thermal weights, altitude of the arguments).
+    /// The load of the state (at the speed given to [`StateArgs::case`], 0 without one).
     pub base: LoadState,
     /// The speed of sound that defines Mach (m/s).
     pub sound_m_s: f64,
@@ -217,20 +209,26 @@ pub fn check_finite(name: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
 pub use trajectory::compact;
 
 impl StateArgs {
-    /// The case the arguments describe, every value checked.
-    pub fn case(&self) -> Result<FrozenCase> {
+    /// The case the arguments describe at `--mach` or `--speed-m-s` (the command's own
+    /// options; neither: at rest), every value checked.
+    pub fn case(&self, mach: Option<f64>, speed_m_s: Option<f64>) -> Result<FrozenCase> {
         let accel = Setting::parse(LoadKey::AccelMS2, &self.accel_m_s2)?;
         let fuel = self
             .fuel_kg_m
             .as_deref()
             .map(|text| Setting::parse(LoadKey::FuelKgM, text))
             .transpose()?;
-        check_finite("speed-of-sound-m-s", self.speed_of_sound_m_s, 1.0, 1e4)?;
-        check_finite(
-            "altitude-m",
-            self.altitude_m,
-            MIN_ALTITUDE_M,
-            MAX_ALTITUDE_M,
+        let state = FrozenState::new(
+            &FrozenStateInput {
+                mach,
+                speed_m_s,
+                accel_m_s2: accel.first(),
+                fuel_kg_m: fuel.as_ref().map(Setting::first),
+                thermal_mach: self.thermal_mach,
+                speed_of_sound_m_s: self.speed_of_sound_m_s,
+                altitude_m: self.altitude_m,
+            },
+            Spelling::CliOption,
         )?;
         let mut ranges = Vec::new();
         if let Setting::Range(values) = &accel {
@@ -277,38 +275,9 @@ impl StateArgs {
         if !(1..=MAX_MODES).contains(&modes) {
             bail!("--modes = {modes}: must be an integer in 1..={MAX_MODES}");
         }
-        let (profiles, thermal_weights) = match (&scenario, self.thermal_mach) {
-            (Some(s), Some(mach)) => {
-                check_finite("thermal-mach", mach, 0.0, 100.0)?;
-                if s.flight.is_aerothermal() {
-                    bail!(
-                        "--thermal-mach: scenario {} computes its temperatures along the flight ([flight.thermal] mode = \"aerothermal\"), which a frozen state at one Mach does not have; see them with `hyperbeam flight` or `hyperbeam run`",
-                        s.path.display()
-                    );
-                }
-                if !s.flight.has_frozen_thermal_weights() {
-                    bail!(
-                        "--thermal-mach: scenario {} has no thermal tables ([flight.thermal] mode = \"tables\")",
-                        s.path.display()
-                    );
-                }
-                (
-                    s.temperature_profiles(),
-                    s.flight.frozen_thermal_weights(mach),
-                )
-            }
-            (Some(s), None) => {
-                let profiles = s.temperature_profiles();
-                let zeros = vec![0.0; profiles.len()];
-                (profiles, zeros)
-            }
-            (None, Some(_)) => bail!("--thermal-mach needs --scenario FILE with thermal tables"),
-            (None, None) => (Vec::new(), Vec::new()),
-        };
-        let fuel_kg_m = match &fuel {
-            Some(f) => vec![f.first(); vehicle.fuel_regions.len()],
-            None => vehicle.initial_fuel_kg_m(),
-        };
+        let profiles = scenario
+            .as_ref()
+            .map_or_else(Vec::new, Scenario::temperature_profiles);
         let heating = match self.thermal_mach {
             Some(m) => format!("heating of the Ma {m} field"),
             None => "no heating".into(),
@@ -318,7 +287,7 @@ impl StateArgs {
             vehicle.name,
             self.fuel_kg_m
                 .clone()
-                .unwrap_or_else(|| format!("{fuel_kg_m:?}")),
+                .unwrap_or_else(|| format!("{:?}", vehicle.initial_fuel_kg_m())),
             self.accel_m_s2,
             match config.thrust {
                 ThrustModel::Paper => String::new(),
@@ -333,16 +302,9 @@ impl StateArgs {
         );
         let model = StructuralModel::new(&vehicle, config.switches(), modes, profiles);
         Ok(FrozenCase {
+            base: state.load(&model, scenario.as_ref())?,
             model,
-            base: LoadState {
-                speed_m_s: 0.0,
-                accel_m_s2: accel.first(),
-                fuel_kg_m,
-                thermal_weights,
-                mach: 0.0,
-                altitude_m: self.altitude_m,
-            },
-            sound_m_s: self.speed_of_sound_m_s,
+            sound_m_s: state.speed_of_sound_m_s(),
             ranges,
             label,
         })

@@ -47,12 +47,16 @@ struct SweepRow {
 impl SweepArgs {
     /// Sweep and print (text, CSV or JSON).
     pub fn run(&self) -> Result<ExitCode> {
-        let mut case = self.state.case()?;
         let mach = self
             .mach
             .as_deref()
             .map(|text| Setting::parse(LoadKey::Mach, text))
             .transpose()?;
+        let one_mach = match &mach {
+            Some(Setting::Value(m)) => Some(*m),
+            _ => None,
+        };
+        let mut case = self.state.case(one_mach, None)?;
         if let Some(Setting::Range(values)) = &mach {
             case.ranges.insert(0, (LoadKey::Mach, values.clone()));
         }

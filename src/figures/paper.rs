@@ -35,7 +35,7 @@ pub const MASS_LOSS_STEP_S: f64 = 0.05;
 // ---------------------------------------------------------------------------------------------
 // Aerothermal heating against a measured flight (docs/validation-data-notes.md).
 
-/// The agreement band of the flight comparison (K): the brief's 10 K, about a quarter of the
+/// The agreement band of the flight comparison (K): 10 K, about a quarter of the
 /// HIFiRE-5 ascent rise (≈ 42 K) and larger than what the digitization of a plot drawn over
 /// ≈ 100 K can resolve (a line width, ≈ 1 K), so a difference beyond it is the model's.
 pub const AGREEMENT_TOLERANCE_K: f64 = 10.0;

@@ -103,7 +103,15 @@ impl StudyRunArgs {
         let fault = crate::commands::run::injected_fault()?;
         crate::commands::output::announce_output_fault()?;
         static STOP: Stop = Stop::new();
-        ctrlc::set_handler(|| STOP.signal()).context("cannot install the signal handler")?;
+        ctrlc::set_handler(|| {
+            if STOP.signal() == 1 {
+                eprintln!(
+                    "interrupted: no new case starts; the cases in flight finish (a second \
+                     Ctrl-C stops them)"
+                );
+            }
+        })
+        .context("cannot install the signal handler")?;
         let layout = Layout::new(&self.out, &plan);
         let options = runner::RunOptions {
             jobs,

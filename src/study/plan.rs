@@ -191,7 +191,8 @@ impl Plan {
         let files = hashed_files(&base).map_err(|e| {
             StudyError::new(path, format!("scenario {}: {e}", study.scenario.display()))
         })?;
-        let manifest = manifest(path, &text, &study, &keys, &files, shard);
+        let manifest = manifest(path, &text, &study, &keys, &files, shard)
+            .map_err(|e| StudyError::new(path, format!("the study as JSON, to hash it: {e}")))?;
         let plan = Self {
             path: path.to_path_buf(),
             study,
@@ -307,8 +308,8 @@ fn manifest(
     keys: &[Key],
     files: &[ManifestFile],
     shard: Shard,
-) -> Manifest {
-    let study_json = serde_json::to_value(study).unwrap_or(serde_json::Value::Null);
+) -> Result<Manifest, serde_json::Error> {
+    let study_json = serde_json::to_value(study)?;
     let version = env!("CARGO_PKG_VERSION").to_string();
     let mut hasher = Sha256::new();
     hasher.update(version.as_bytes());
@@ -318,7 +319,7 @@ fn manifest(
         hasher.update([0]);
         hasher.update(f.sha256.as_bytes());
     }
-    Manifest {
+    Ok(Manifest {
         hyperbeam_version: version,
         study_file: path.display().to_string(),
         study: study_json,
@@ -343,5 +344,5 @@ fn manifest(
         study_sha256: hex(&hasher.finalize()),
         cases_in_table: None,
         complete: false,
-    }
+    })
 }

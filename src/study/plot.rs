@@ -37,7 +37,7 @@ pub struct PlotArgs {
 
 /// The columns a plot may show.
 fn value_columns() -> Vec<&'static str> {
-    let mut names: Vec<&str> = METRICS.to_vec();
+    let mut names: Vec<&str> = METRICS.iter().map(|m| m.name).collect();
     names.extend(["steps", "wall_s"]);
     names
 }
@@ -48,7 +48,7 @@ fn value_of(row: &CaseRow, column: &str) -> Option<f64> {
         "wall_s" => row.wall_s,
         _ => METRICS
             .iter()
-            .position(|m| *m == column)
+            .position(|m| m.name == column)
             .and_then(|m| row.metrics[m]),
     }
 }

@@ -102,11 +102,13 @@ impl Stop {
         }
     }
 
-    /// A signal arrived.
-    pub fn signal(&self) {
-        if self.signals.fetch_add(1, Ordering::SeqCst) >= 1 {
+    /// A signal arrived; returns how many have (1 at the first).
+    pub fn signal(&self) -> usize {
+        let before = self.signals.fetch_add(1, Ordering::SeqCst);
+        if before >= 1 {
             self.cancel_runs.store(true, Ordering::SeqCst);
         }
+        before + 1
     }
 
     /// Stop now: no new case, and the runs in flight stop at their next output sample.

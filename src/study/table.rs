@@ -18,16 +18,54 @@ use structure::simulation::{RunStatus, RunSummary};
 /// The Parquet metadata key holding the study's hash: a part of another study is refused.
 const STUDY_HASH_KEY: &str = "hyperbeam.study_sha256";
 
-/// The run's results per case, nullable (an event that did not happen, a failed case).
-pub const METRICS: [&str; 8] = [
-    "final_log_growth",
-    "onset_time_s",
-    "onset_mach",
-    "worst_case_final_log_growth",
-    "worst_case_onset_time_s",
-    "frozen_prediction_time_s",
-    "stiffness_critical_mach",
-    "divergence_mach",
+/// A result column: its name and how a run's summary gives it.
+pub struct Metric {
+    /// The column's name.
+    pub name: &'static str,
+    /// Its value for a summary; None when the event did not happen.
+    pub read: fn(&RunSummary) -> Option<f64>,
+}
+
+/// The run's results per case, nullable (an event that did not happen, a failed case): the
+/// one list from which the columns, their order and the rows' values come.
+pub const METRICS: [Metric; 8] = [
+    Metric {
+        name: "final_log_growth",
+        read: |s| Some(s.final_log_growth),
+    },
+    Metric {
+        name: "onset_time_s",
+        read: |s| s.onset.map(|i| i.time_s),
+    },
+    Metric {
+        name: "onset_mach",
+        read: |s| s.onset.map(|i| i.mach),
+    },
+    Metric {
+        name: "worst_case_final_log_growth",
+        read: |s| s.worst_case.as_ref().map(|w| w.final_log_growth),
+    },
+    Metric {
+        name: "worst_case_onset_time_s",
+        read: |s| {
+            s.worst_case
+                .as_ref()
+                .and_then(|w| w.onset)
+                .map(|i| i.time_s)
+        },
+    },
+    Metric {
+        name: "frozen_prediction_time_s",
+        read: |s| s.frozen_prediction.map(|i| i.time_s),
+    },
+    Metric {
+        name: "stiffness_critical_mach",
+        read: |s| s.stiffness_critical.map(|i| i.mach),
+    },
+    Metric {
+        name: "divergence_mach",
+        read: |s| s.divergence.map(|i| i.mach),
+    },
 ];
 
 /// How a case ended.
@@ -95,7 +133,6 @@ impl CaseRow {
             RunStatus::Interrupted => CaseStatus::Interrupted,
             _ => CaseStatus::Failed,
         };
-        let worst = s.worst_case.as_ref();
         Self {
             case,
             values,
@@ -104,16 +141,7 @@ impl CaseRow {
                 kind: e.kind.to_string(),
                 message: e.message.clone(),
             }),
-            metrics: [
-                Some(s.final_log_growth),
-                s.onset.map(|i| i.time_s),
-                s.onset.map(|i| i.mach),
-                worst.map(|w| w.final_log_growth),
-                worst.and_then(|w| w.onset).map(|i| i.time_s),
-                s.frozen_prediction.map(|i| i.time_s),
-                s.stiffness_critical.map(|i| i.mach),
-                s.divergence.map(|i| i.mach),
-            ],
+            metrics: METRICS.map(|m| (m.read)(s)),
             steps: i64::try_from(s.steps).ok(),
             wall_s: Some(s.wall_s),
         }
@@ -187,7 +215,7 @@ impl Columns {
         fields.extend(
             METRICS
                 .iter()
-                .map(|m| Field::new(*m, DataType::Float64, true)),
+                .map(|m| Field::new(m.name, DataType::Float64, true)),
         );
         fields.push(Field::new("steps", DataType::Int64, true));
         fields.push(Field::new("wall_s", DataType::Float64, true));
@@ -737,11 +765,13 @@ mod tests {
         assert!(err.contains("written by another study"), "{err}");
         let csv = columns.csv(&rows());
         assert!(
-            csv.starts_with("case,flight.accel_m_s2,analysis.modes,status,error,final_log_growth,"),
+            csv.starts_with(
+                "case,flight.accel_m_s2,analysis.modes,status,error_kind,error,final_log_growth,"
+            ),
             "{csv}"
         );
         assert!(
-            csv.contains("\n1,200,8,failed,\"M(1,1) = NaN, \"\"here\"\"\",,,,,,,,,,\n"),
+            csv.contains("\n1,200,8,failed,non_finite,\"M(1,1) = NaN, \"\"here\"\"\",,,,,,,,,,\n"),
             "{csv}"
         );
     }

@@ -20,6 +20,18 @@ pub(crate) fn raw(out: &mut Vec<u8>, json: &str) {
     out.extend_from_slice(json.as_bytes());
 }
 
+/// The summary as recordings store it: every field of `summary` but `wall_s`, so that
+/// identical runs write identical files; keys in alphabetical order (a serde_json object).
+pub fn recorded_summary(
+    summary: &structure::simulation::RunSummary,
+) -> Result<serde_json::Value, serde_json::Error> {
+    let mut value = serde_json::to_value(summary)?;
+    if let Some(map) = value.as_object_mut() {
+        map.remove("wall_s");
+    }
+    Ok(value)
+}
+
 /// Appends any value as serde_json writes it.
 ///
 /// Used for the leaves (numbers, strings, enums): writing to a `Vec` cannot fail, and neither

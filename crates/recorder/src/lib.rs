@@ -86,6 +86,7 @@ mod writer_thread;
 
 pub use beam::{DRAWN_AMPLITUDE_PER_LENGTH, SHAPE_SPACING_PER_LENGTH};
 pub use error::RecorderError;
+pub use json::recorded_summary;
 pub use mcap_recorder::{
     ATTACHMENT_SCENARIO, ATTACHMENT_SUMMARY, METADATA_RUN, METADATA_SUMMARY, McapRecorder,
     TOPIC_BEAM, TOPIC_EVENTS, TOPIC_FLIGHT_STATE, TOPIC_MODES, TOPIC_RESPONSE, TOPIC_TEMPERATURE,
@@ -94,8 +95,8 @@ pub use output_file::{OutputError, OutputFault, OutputFile, partial_path};
 pub use rerun_recorder::{
     APPLICATION_ID, ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE,
     ENTITY_LOG_GROWTH, ENTITY_Q, ENTITY_Q_DOT, ENTITY_SCENARIO, ENTITY_SUMMARY,
-    ENTITY_TEMPERATURE_PROFILE, ENTITY_WORST_CASE_LOG_GROWTH, FLIGHT_SCALARS, MODE_SCALARS,
-    RerunRecorder, TIMELINE, fuel_entity, mode_entity, shape_entity,
+    ENTITY_TEMPERATURE_PROFILE, ENTITY_WORST_CASE_LOG_GROWTH, FLIGHT_SCALARS, FlightScalar,
+    MODE_SCALARS, RerunRecorder, TIMELINE, fuel_entity, mode_entity, shape_entity,
 };
 pub use scenario::RecordingOptions;
 

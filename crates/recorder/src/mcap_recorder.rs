@@ -742,7 +742,13 @@ impl FlightObserver for McapRecorder {
     }
 
     fn finish(&mut self, summary: &RunSummary) -> Result<(), ObserverError> {
-        let result = self.end(&summary.recorded_json());
+        let result = crate::json::recorded_summary(summary)
+            .map_err(|source| RecorderError::Json {
+                path: self.path.clone(),
+                topic: ATTACHMENT_SUMMARY,
+                source,
+            })
+            .and_then(|summary| self.end(&summary));
         Ok(self.watch(result)?)
     }
 }

@@ -66,18 +66,57 @@ pub const ENTITY_Q: &str = "/response/q";
 /// Entity of q̇ (one series per coordinate).
 pub const ENTITY_Q_DOT: &str = "/response/q_dot";
 
-/// Scalar entities of the flight state, in the order they are batched.
-pub const FLIGHT_SCALARS: [&str; 10] = [
-    "/flight/speed_m_s",
-    "/flight/accel_m_s2",
-    "/flight/mach",
-    "/flight/altitude_m",
-    "/flight/distance_m",
-    "/flight/temperature_k/min",
-    "/flight/temperature_k/mean",
-    "/flight/temperature_k/max",
-    "/flight/thrust_n",
-    "/flight/dynamic_pressure_pa",
+/// A scalar of the flight state in the `.rrd`: its entity and its value at a response sample
+/// (the temperature statistics of the sample's T(x) given; NaN where a value does not exist).
+pub struct FlightScalar {
+    /// The entity path.
+    pub entity: &'static str,
+    value: fn(&ResponseSample<'_>, Option<&TemperatureStats>) -> f64,
+}
+
+/// The flight state's scalar entities, in the order they are batched: the one list from which
+/// the columns and each row's values come.
+pub const FLIGHT_SCALARS: [FlightScalar; 10] = [
+    FlightScalar {
+        entity: "/flight/speed_m_s",
+        value: |s, _| s.flight.speed_m_s,
+    },
+    FlightScalar {
+        entity: "/flight/accel_m_s2",
+        value: |s, _| s.flight.accel_m_s2,
+    },
+    FlightScalar {
+        entity: "/flight/mach",
+        value: |s, _| s.flight.mach,
+    },
+    FlightScalar {
+        entity: "/flight/altitude_m",
+        value: |s, _| s.flight.altitude_m,
+    },
+    FlightScalar {
+        entity: "/flight/distance_m",
+        value: |s, _| s.flight.distance_m,
+    },
+    FlightScalar {
+        entity: "/flight/temperature_k/min",
+        value: |_, t| t.map_or(f64::NAN, |t| t.min_k),
+    },
+    FlightScalar {
+        entity: "/flight/temperature_k/mean",
+        value: |_, t| t.map_or(f64::NAN, |t| t.mean_k),
+    },
+    FlightScalar {
+        entity: "/flight/temperature_k/max",
+        value: |_, t| t.map_or(f64::NAN, |t| t.max_k),
+    },
+    FlightScalar {
+        entity: "/flight/thrust_n",
+        value: |s, _| s.loads.thrust_n,
+    },
+    FlightScalar {
+        entity: "/flight/dynamic_pressure_pa",
+        value: |s, _| s.loads.dynamic_pressure_pa.unwrap_or(f64::NAN),
+    },
 ];
 
 /// Per-mode scalar names: entity `/modes/<mode>/<name>`.
@@ -486,7 +525,7 @@ impl RerunRecorder {
 
         let mut flight_columns: Vec<(String, usize)> = FLIGHT_SCALARS
             .iter()
-            .map(|path| ((*path).to_owned(), 1))
+            .map(|scalar| (scalar.entity.to_owned(), 1))
             .collect();
         flight_columns.extend(context.fuel_regions.iter().map(|r| (fuel_entity(r), 1)));
         let mut response_columns = vec![
@@ -543,26 +582,13 @@ impl RerunRecorder {
         if run.response_keep.keeps(sample.index) {
             let f = sample.flight;
             let stats = TemperatureStats::of(sample.temperature_k);
-            let (t_min, t_mean, t_max) = stats.map_or((f64::NAN, f64::NAN, f64::NAN), |s| {
-                (s.min_k, s.mean_k, s.max_k)
-            });
             let fuel = (0..run.fuel_count).map(|i| f.fuel_kg_m.get(i).copied().unwrap_or(f64::NAN));
             run.flight.push(
                 ns,
-                [
-                    f.speed_m_s,
-                    f.accel_m_s2,
-                    f.mach,
-                    f.altitude_m,
-                    f.distance_m,
-                    t_min,
-                    t_mean,
-                    t_max,
-                    sample.loads.thrust_n,
-                    sample.loads.dynamic_pressure_pa.unwrap_or(f64::NAN),
-                ]
-                .into_iter()
-                .chain(fuel),
+                FLIGHT_SCALARS
+                    .iter()
+                    .map(|scalar| (scalar.value)(sample, stats.as_ref()))
+                    .chain(fuel),
             );
             let n = run.basis_len;
             run.response.push(
@@ -730,7 +756,12 @@ impl RerunRecorder {
                 shape.send(&rec, destination)?;
             }
         }
-        let pretty = serde_json::to_string_pretty(summary).unwrap_or_else(|e| format!("{e}"));
+        let pretty =
+            serde_json::to_string_pretty(summary).map_err(|source| RecorderError::Json {
+                path: destination.into(),
+                topic: ENTITY_SUMMARY,
+                source,
+            })?;
         rec.log_static(
             ENTITY_SUMMARY,
             &rerun::TextDocument::from_markdown(format!("# Summary\n\n```json\n{pretty}\n```\n")),
@@ -818,7 +849,12 @@ impl FlightObserver for RerunRecorder {
     }
 
     fn finish(&mut self, summary: &RunSummary) -> Result<(), ObserverError> {
-        let summary = summary.recorded_json();
+        let summary =
+            crate::json::recorded_summary(summary).map_err(|source| RecorderError::Json {
+                path: self.destination.clone().into(),
+                topic: ENTITY_SUMMARY,
+                source,
+            })?;
         if self.failed {
             return Ok(()); // reported already; the file stays partial
         }

@@ -12,7 +12,8 @@ pub enum ScenarioError {
     Read {
         /// The scenario file.
         file: PathBuf,
-        /// The cause (in the message, not chained, so it is said once).
+        /// The cause, in the message and as `source()` (the CLI says it once).
+        #[source]
         cause: std::io::Error,
     },
     /// The path is a directory or a device, not a file.

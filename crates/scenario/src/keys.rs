@@ -80,8 +80,12 @@ impl BaseScenario {
             file: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        // The parsed file serialised again: every key with its default.
-        let full = Value::try_from(&scenario.file).unwrap_or_else(|_| text_doc.clone());
+        // The parsed file serialised again: every key with its default (cannot fail for the
+        // scenario's own types; said as a parse error of the file if it ever does).
+        let full = Value::try_from(&scenario.file).map_err(|e| ScenarioError::Parse {
+            file: path.to_path_buf(),
+            message: format!("the parsed scenario does not serialise back to TOML: {e}"),
+        })?;
         let vehicle = match &scenario.file.vehicle.file {
             Some(file) => {
                 let vehicle_path = path.parent().unwrap_or(Path::new(".")).join(file);
@@ -98,7 +102,10 @@ impl BaseScenario {
                 let text_doc: Value = toml::from_str(&text).map_err(parse)?;
                 let config: structure::vehicle::VehicleConfig =
                     toml::from_str(&text).map_err(parse)?;
-                let full = Value::try_from(&config).unwrap_or_else(|_| text_doc.clone());
+                let full = Value::try_from(&config).map_err(|e| ScenarioError::Parse {
+                    file: vehicle_path.clone(),
+                    message: format!("the parsed vehicle does not serialise back to TOML: {e}"),
+                })?;
                 Some(VehicleDocument {
                     path: vehicle_path,
                     text_doc,

@@ -4,10 +4,15 @@
 //! scenario file's own directory, so a scenario runs from any working directory.
 
 mod error;
+mod frozen_state;
 pub mod keys;
 mod recording;
 
 pub use error::ScenarioError;
+pub use frozen_state::{
+    FrozenKey, FrozenProblem, FrozenState, FrozenStateError, FrozenStateInput, MAX_FROZEN_MACH,
+    Spelling,
+};
 pub use recording::{InvalidRecordingOption, RecordingOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -200,5 +205,18 @@ mod tests {
                 "{err}"
             );
         }
+    }
+
+    /// Defect guarded: an I/O cause kept only as text, which `source()` cannot find (a caller
+    /// could not tell "not found" from "permission denied" but by parsing the message).
+    #[test]
+    fn a_missing_scenario_chains_its_io_error() {
+        let err = Scenario::load(Path::new("/nonexistent/scenario.toml"))
+            .err()
+            .expect("no such file");
+        let cause = std::error::Error::source(&err)
+            .and_then(|c| c.downcast_ref::<std::io::Error>())
+            .expect("the io::Error as source()");
+        assert_eq!(cause.kind(), std::io::ErrorKind::NotFound);
     }
 }

@@ -1,5 +1,5 @@
-//! Assembly at a new flight state and a full frozen-time analysis (issue 2 targets: n = 6
-//! analysis under 20 µs on the 2-core reference machine).
+//! Assembly at a new flight state and a full frozen-time analysis (target: the n = 6 analysis
+//! under 20 µs on the 2-core CI machine).
 #![allow(missing_docs)] // criterion_group! generates an undocumented pub fn
 
 use criterion::{Criterion, criterion_group, criterion_main};

@@ -8,9 +8,9 @@ use nalgebra::DMatrix;
 /// more below it (12×12: the default boost's state).
 pub const PLAIN_LOOPS_UP_TO: usize = 12;
 
-/// out ← α·a·b + β·out by faer's product: on this 2-core machine (2026-12-18) 1.5× faster
-/// than matrixmultiply's at 24×24 to 80×80 (8.2 against 12.3 µs at 40×40) and 2× faster than
-/// plain loops at 12×12 (0.52 against 1.10 µs).
+/// out ← α·a·b + β·out by faer's product: on the 2-core CI machine 1.5× faster than
+/// matrixmultiply's at 24×24 to 80×80 (8.2 against 12.3 µs at 40×40) and 2× faster than plain
+/// loops at 12×12 (0.52 against 1.10 µs).
 pub fn gemm(out: &mut DMatrix<f64>, alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64) {
     let (m, k) = a.shape();
     let n = b.ncols();

@@ -13,7 +13,8 @@ pub enum StructureError {
     Io {
         /// The file.
         file: PathBuf,
-        /// The cause (in the message, not chained, so it is said once).
+        /// The cause, in the message and as `source()` (the CLI says it once).
+        #[source]
         cause: std::io::Error,
     },
     /// TOML syntax error, unknown key or wrong type (the message carries line:column).
@@ -57,7 +58,8 @@ pub enum StructureError {
     Flight {
         /// Simulation time (s).
         t_s: f64,
-        /// What the trajectory said (in the message, not chained, so it is said once).
+        /// What the trajectory said, in the message and as `source()` (the CLI says it once).
+        #[source]
         cause: trajectory::TrajectoryError,
     },
     /// Numerical failure in the frozen-time analysis or the time integration.

@@ -8,13 +8,17 @@
 //! kᵢⱼ = ∫EIφᵢ″φⱼ″ + v²∫(ρφᵢφⱼ″ + ρ_xφᵢφⱼ′) + v̇∫Rφᵢφⱼ″,  R(x) = ∫ₓˡρ.
 //!
 //! Modules: [`basis`] (free-free modes), [`quadrature`], [`vehicle`] (sections, fuel),
-//! [`assembly`] (affine M, C, K), [`modal`] (frozen-time modes), [`tracking`] (MAC),
+//! [`model`] (the scenario's model switches), [`terms`] (the structural terms as coefficient
+//! matrices), [`assembly`] (affine M, C, K), [`modal`] (frozen-time modes) with [`eigen`],
+//! [`eigenbasis`], [`expm`] and [`dense`] (the small dense kernels), [`tracking`] (MAC),
 //! [`frozen`] (frozen-time studies: sweeps, critical speeds), [`simulation`] (the time loop),
-//! [`observer`] (what the loop reports).
+//! [`observer`] (what the loop reports), [`reference`] (closed-form test vehicles), [`error`]
+//! and [`fault`] (the testing hook).
 //!
 //! ## What this model does not capture
 //! - ρ_t terms (the fuel burn's time derivative of density) are dropped, as in the paper.
-//! - Aerodynamic forces on the structure, shear deformation, rotary inertia.
+//! - Aerodynamic forces beyond first-order piston theory (no unsteady or viscous loads), shear
+//!   deformation, rotary inertia.
 //! - The transport terms describe material moving through a fixed span; for a free-flying body
 //!   they are questionable (see the `body_frame` preset). With them, C + Cᵀ = 2v[ρφφ]₀ˡ ≠ 0: energy
 //!   enters or leaves at the free ends, and the default vehicle has growing modes at any v > 0.

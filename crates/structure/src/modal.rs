@@ -291,7 +291,11 @@ impl CarriedBasis {
             None => false,
         };
         if refined {
-            return Ok(Eigenpairs::Refined(self.0.as_ref().expect("refined")));
+            return Ok(Eigenpairs::Refined(
+                self.0
+                    .as_ref()
+                    .expect("refine returned true: the carried basis is there"),
+            ));
         }
         let (values, vectors) = eigen_general(a, t_s)?;
         self.0 = Eigenbasis::from_pairs(&values, &vectors, t_s).ok();

@@ -26,7 +26,7 @@ length_m = 1.0
 section = { shape = "square_tube", side_m = 1.0, wall_m = 0.5 }
 "#;
     Vehicle::from_toml_str(text, Path::new("reference::uniform_beam"))
-        .expect("valid reference vehicle")
+        .expect("the constant text above is a valid vehicle (tested)")
 }
 
 /// [`uniform_beam`] (width 1) with `modes` elastic modes, the transport terms off

@@ -35,7 +35,7 @@ fn bisect(mut lo: f64, mut hi: f64, event: impl Fn(f64) -> bool) -> f64 {
 /// dropped or with the wrong sign). Beal (1965): a uniform free-free beam under a follower thrust
 /// flutters at T l²/EI = 109.69, modes 1 and 2 coalescing; docs/derivations/beal_follower.py
 /// reproduces it (109.68919, Hermite FE and Chebyshev collocation agreeing to 8 digits). The
-/// Galerkin solution on 10 free-free modes must be within the 0.3 %; it is within
+/// Galerkin solution on 10 free-free modes must be within 0.3 % (the bound asked of it); it is within
 /// 0.03 % (109.703 at 10 modes, 1.2e-4 above).
 #[test]
 fn follower_thrust_flutters_at_beals_load_by_coalescence_of_modes_one_and_two() {

@@ -72,7 +72,8 @@ pub enum TrajectoryError {
         key: String,
         /// The table file (resolved path).
         file: PathBuf,
-        /// The I/O error (in the message, not chained, so it is said once).
+        /// The I/O error, in the message and as `source()` (the CLI says it once).
+        #[source]
         cause: std::io::Error,
     },
     /// A file given directly, not by a scenario (a trajectory of
@@ -81,7 +82,8 @@ pub enum TrajectoryError {
     FileRead {
         /// The file.
         file: PathBuf,
-        /// The I/O error (in the message, not chained, so it is said once).
+        /// The I/O error, in the message and as `source()` (the CLI says it once).
+        #[source]
         cause: std::io::Error,
     },
     /// A line of a CSV table (a thermal table, a trajectory) is malformed or out of range.

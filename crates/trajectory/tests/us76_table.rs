@@ -37,7 +37,7 @@ fn assert_rows_within(rows: &[(f64, f64, f64, f64, f64)], tolerance: f64) {
 #[test]
 fn us76_matches_table_i_within_0_1_percent() {
     // The table prints 5 significant digits (4e-5 relative rounding at most); 0.1 % is the
-    // issue's requirement. The implementation actually agrees to the printed digits, checked
+    // requirement. The implementation actually agrees to the printed digits, checked
     // with the tighter 1e-4 as well so a drift in a constant does not hide under 0.1 %.
     assert_rows_within(&TABLE_I, 1e-3);
     assert_rows_within(&TABLE_I, 1e-4);

@@ -11,8 +11,8 @@ pub enum IntegratorKind {
     /// ill-conditioned: steps set by how fast A_z changes, not by the highest frequency.
     #[default]
     Fast,
-    /// Fourth-order Magnus with Padé exponentials alone (the fast integrator before the
-    /// eigenframe, and its fallback): its step shrinks with the highest modal frequency.
+    /// Fourth-order Magnus with Padé exponentials alone (the fast integrator's fallback): its
+    /// step shrinks with the highest modal frequency.
     Magnus,
     /// Dop853 at tight tolerances.
     Reference,

@@ -255,7 +255,12 @@ impl EigenFrame {
         if dynamics.fault_hits(FaultKind::IllConditionedFrame, c) || !self.renew_basis(c, h) {
             return Ok(FrameStep::IllConditioned);
         }
-        let (f, basis) = (&mut self.frame, self.basis.as_ref().expect("renewed"));
+        let (f, basis) = (
+            &mut self.frame,
+            self.basis
+                .as_ref()
+                .expect("renew_basis returned true: the basis is set"),
+        );
         let size = basis.values.len();
         // X̃₁ = V⁻¹D₁V, D₁ = (A(s₁) − A(s₀))/h; X̃₂ = V⁻¹D₂V, D₂ = 2(A(s₁) + A(s₀) − 2A(c))/h².
         let (a0, am, a1) = (&self.a_start, &self.a_mid, &self.a_end);

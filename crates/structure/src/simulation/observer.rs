@@ -139,7 +139,7 @@ pub trait FlightObserver {
         Ok(())
     }
     /// Once at the end (complete, interrupted or failed): finalise files here. Recordings
-    /// store [`RunSummary::recorded_json`] (no wall-clock time, so identical runs write
+    /// store `recorder::recorded_summary` (no wall-clock time, so identical runs write
     /// identical files).
     fn finish(&mut self, _summary: &RunSummary) -> Result<(), ObserverError> {
         Ok(())

@@ -201,14 +201,4 @@ impl RunSummary {
             wall_s: 0.0,
         }
     }
-
-    /// The summary as recordings store it: every field but `wall_s`, so that identical runs
-    /// write identical files. Keys in alphabetical order (a JSON object of serde_json).
-    pub fn recorded_json(&self) -> serde_json::Value {
-        let mut value = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
-        if let Some(map) = value.as_object_mut() {
-            map.remove("wall_s");
-        }
-        value
-    }
 }

@@ -1,8 +1,8 @@
 //! The inviscid state at the boundary-layer edge over a flat surface inclined by δ to the free
 //! stream (δ > 0 windward/compression, δ < 0 leeward/expansion). Calorically perfect air,
 //! γ = 1.4; all relations from NACA Report 1135 (Ames Research Staff, 1953). The report's
-//! equation numbers are given for the θ–β–M set (138–150) and ν(M) (171) as the brief of this
-//! module cited them; the individual ratios below are the standard forms of that set.
+//! equation numbers are given for the θ–β–M set (138–150) and ν(M) (171); the individual ratios
+//! below are the standard forms of that set.
 //!
 //! **Oblique shock** (δ > 0, attached). The wave angle β solves the θ–β–M relation
 //! tan δ = 2 cot β (M² sin²β − 1)/(M²(γ + cos 2β) + 2) (eqs. 138–150), on the weak branch

@@ -3,8 +3,8 @@
 //! Thermodynamic state from the US Standard Atmosphere 1976 ([`crate::us76`], geometric altitude
 //! 0–86 km). Calorically perfect air, γ = 1.4 ([`us76::GAMMA`]), with the gas constant of the
 //! standard itself, R = R*/M₀ = 8314.32/28.9644 = 287.0531 J/(kg K) ([`GAS_CONSTANT_J_KG_K`]),
-//! so that ρ = p/(RT) and a = √(γRT) agree with [`us76`] to round-off (DESIGN §10 rounds it to
-//! 287.05; the difference is 1.1e-5 relative).
+//! so that ρ = p/(RT) and a = √(γRT) agree with [`us76`] to round-off (the rounded 287.05 differs
+//! by 1.1e-5 relative).
 //!
 //! - Mach M = V/a; total temperature T₀ = T(1 + (γ−1)/2·M²) (NACA Report 1135, isentropic relations).
 //! - Viscosity by Sutherland's law, μ = β_S T^1.5/(T + S), β_S = 1.458e-6 kg/(m s K^½),

@@ -1,5 +1,5 @@
 //! Engineering aerothermal heating of one surface point of a vehicle in flight, and its wall
-//! temperature over time (DESIGN §10). Pure functions, no I/O.
+//! temperature over time (docs/aerothermal.md). Pure functions, no I/O.
 //!
 //! The chain, each step its own module with its equations and sources:
 //!
