@@ -231,3 +231,87 @@ fn interrupt_finalises_the_recordings() {
         }
     }
 }
+
+/// Reads every `/flight/**` scalar of an `.rrd` back through rerun-sdk's own query engine (its
+/// catalog server and datafusion) and prints `{entity: [[flight_time_ns, value], …]}`.
+const RRD_FLIGHT_SCALARS: &str = r#"
+import json, sys
+import pyarrow as pa
+import rerun as rr
+with rr.server.Server(datasets={"d": [sys.argv[1]]}) as server:
+    view = server.client().get_dataset("d").filter_contents(["/flight/**"])
+    table = view.reader(index="flight_time").to_arrow_table()
+times = table.column("flight_time").cast(pa.int64()).to_pylist()
+out = {}
+for name in table.column_names:
+    if not name.endswith(":Scalars:scalars"):
+        continue
+    values = table.column(name).to_pylist()
+    # JSON has no NaN: a NaN scalar goes out as null.
+    out[name.split(":")[0]] = [[t, v[0] if v[0] == v[0] else None] for t, v in zip(times, values) if v]
+print(json.dumps(out))
+"#;
+
+/// The `.rrd`'s flight scalars carry the values of the MCAP's `/flight/state`, each in its own
+/// column: read back by Rerun's query engine (not by our code) and compared exactly with the
+/// MCAP's messages at the same flight time. Defect guarded: a value recorded under another
+/// scalar's entity (`/flight/mach` holding v̇), which the entity, timeline and verifier checks
+/// cannot see.
+#[test]
+fn the_rrd_flight_scalars_are_the_mcap_flight_state() {
+    let Some(venv) = common::venv() else { return };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = run_boost(dir.path(), &["--until-s", "0.3"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let states = messages(&dir.path().join("flight.mcap"), "/flight/state");
+    let read = Command::new(venv.join("bin/python"))
+        .args(["-c", RRD_FLIGHT_SCALARS])
+        .arg(dir.path().join("flight.rrd"))
+        .output()
+        .expect("python");
+    assert!(
+        read.status.success(),
+        "{}",
+        String::from_utf8_lossy(&read.stderr)
+    );
+    let rrd: BTreeMap<String, Vec<(i64, Option<f64>)>> =
+        serde_json::from_slice(&read.stdout).expect("JSON from the reader");
+    let field = |entity: &str, state: &Value| -> Option<f64> {
+        let name = entity.trim_start_matches("/flight/");
+        match name {
+            "temperature_k/min" => state["temperature_min_k"].as_f64(),
+            "temperature_k/mean" => state["temperature_mean_k"].as_f64(),
+            "temperature_k/max" => state["temperature_max_k"].as_f64(),
+            _ => match name.strip_prefix("fuel_kg_m/") {
+                Some(region) => state["fuel_kg_m"][region].as_f64(),
+                None => state[name].as_f64(),
+            },
+        }
+    };
+    let mut entities: Vec<String> = recorder::FLIGHT_SCALARS
+        .iter()
+        .map(|s| s.entity.to_string())
+        .collect();
+    entities.push(recorder::fuel_entity("ab"));
+    for entity in &entities {
+        let rows = rrd
+            .get(entity)
+            .unwrap_or_else(|| panic!("{entity} not read back"));
+        assert!(rows.len() > 100, "{entity}: {} rows", rows.len());
+        for &(t_ns, value) in rows {
+            let index = u64::try_from(t_ns / 1_000_000).expect("t ≥ 0");
+            let state = &states[&index];
+            // NaN in the .rrd where the MCAP has null (no dynamic pressure outside US76).
+            let expected = field(entity, state).unwrap_or(f64::NAN);
+            let value = value.unwrap_or(f64::NAN);
+            assert!(
+                value == expected || (value.is_nan() && expected.is_nan()),
+                "{entity} at sample {index}: .rrd {value} vs MCAP {expected}"
+            );
+        }
+    }
+}

@@ -9,6 +9,9 @@ use std::sync::Arc;
 use trajectory::thermal::{RECONSTRUCTED_TABLES, T_REF_K, reconstructed_profile};
 
 /// The paper's speed of sound: Mach = v / 340 m/s reproduces its Ma 5.4 (docs/model.md §6).
+/// The same number as `trajectory::config::DEFAULT_SPEED_OF_SOUND_M_S` but a different fact
+/// (what the paper used, not what a scenario defaults to): the tests hold the code's default to
+/// the paper through it, so it is written here and not taken from the code under test.
 pub const PAPER_SPEED_OF_SOUND_M_S: f64 = 340.0;
 
 /// The paper's fuel load on segments a and b (kg/m), §2.
