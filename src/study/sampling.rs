@@ -1,7 +1,18 @@
 //! The cases of a study: the grid's combinations or the sampled points, each a pure function
 //! of (study, case index), so any shard, any number of jobs and any resume expand them alike.
 
-use super::spec::{Method, StudyFile};
+use super::spec::{Distribution, Method, StudyFile};
+
+impl Distribution {
+    /// The value at probability `u` ∈ (0, 1) (the inverse CDF).
+    pub fn quantile(self, u: f64) -> f64 {
+        match self {
+            Distribution::Uniform([lo, hi]) => lo + u * (hi - lo),
+            Distribution::LogUniform([lo, hi]) => (lo.ln() + u * (hi.ln() - lo.ln())).exp(),
+            Distribution::Normal { mean, std } => mean + std * normal_quantile(u),
+        }
+    }
+}
 
 /// The parameter values of case `index` (in the study's parameter order).
 pub fn case_values(study: &StudyFile, index: u64) -> Vec<f64> {
@@ -181,7 +192,6 @@ mod tests {
     /// quartiles lo^¾hi^¼, lo^¼hi^¾.
     #[test]
     fn normal_and_log_uniform_quantiles_have_their_shapes() {
-        use super::super::spec::Distribution;
         let normal = Distribution::Normal {
             mean: 200.0,
             std: 15.0,

@@ -120,17 +120,6 @@ pub enum Distribution {
     LogUniform([f64; 2]),
 }
 
-impl Distribution {
-    /// The value at probability `u` ∈ (0, 1) (the inverse CDF).
-    pub fn quantile(self, u: f64) -> f64 {
-        match self {
-            Distribution::Uniform([lo, hi]) => lo + u * (hi - lo),
-            Distribution::LogUniform([lo, hi]) => (lo.ln() + u * (hi.ln() - lo.ln())).exp(),
-            Distribution::Normal { mean, std } => mean + std * super::sampling::normal_quantile(u),
-        }
-    }
-}
-
 /// `[output]`.
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
