@@ -207,13 +207,18 @@ fn layering_violations(packages: &BTreeMap<String, String>) -> Vec<String> {
     out
 }
 
+/// Each workspace package's Cargo.toml text, by package name.
+fn manifests() -> BTreeMap<String, String> {
+    workspace_packages(&root())
+        .into_iter()
+        .map(|(name, (_, text))| (name, text))
+        .collect()
+}
+
 /// Invariant: the workspace's crates depend on each other only down the layers.
 #[test]
 fn workspace_crates_depend_only_down_the_layers() {
-    let packages: BTreeMap<String, String> = workspace_packages(&root())
-        .into_iter()
-        .map(|(name, (_, text))| (name, text))
-        .collect();
+    let packages = manifests();
     assert_eq!(packages.len(), LAYERS.len(), "{:?}", packages.keys());
     // The parser sees what is there: the root names all four library crates.
     let root_deps = dependencies(&packages["hyperbeam"]);
@@ -229,10 +234,7 @@ fn workspace_crates_depend_only_down_the_layers() {
 
 #[test]
 fn the_layering_check_bites() {
-    let real: BTreeMap<String, String> = workspace_packages(&root())
-        .into_iter()
-        .map(|(name, (_, text))| (name, text))
-        .collect();
+    let real = manifests();
     let plant = |package: &str, from: &str, to: &str| {
         let mut packages = real.clone();
         let text = packages[package].replacen(from, to, 1);
@@ -287,20 +289,14 @@ fn format_dependencies(packages: &BTreeMap<String, String>) -> Vec<String> {
 /// rerun, parquet, arrow, csv); `serde`'s derives are allowed.
 #[test]
 fn the_physics_crates_depend_on_no_file_format() {
-    let packages: BTreeMap<String, String> = workspace_packages(&root())
-        .into_iter()
-        .map(|(name, (_, text))| (name, text))
-        .collect();
+    let packages = manifests();
     let found = format_dependencies(&packages);
     assert!(found.is_empty(), "{found:#?}");
 }
 
 #[test]
 fn the_file_format_check_bites() {
-    let mut packages: BTreeMap<String, String> = workspace_packages(&root())
-        .into_iter()
-        .map(|(name, (_, text))| (name, text))
-        .collect();
+    let mut packages = manifests();
     let text = packages["structure"].replacen(
         "[dependencies]\n",
         "[dependencies]\nserde_json.workspace = true\n",

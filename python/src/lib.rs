@@ -208,6 +208,27 @@ fn basis_kind(basis: Option<&str>) -> PyResult<Option<BasisKind>> {
     }
 }
 
+/// Python's six frozen-state keywords as the input the CLI's options become too (at sea level:
+/// `modes()` and `matrices()` take no altitude).
+fn keywords(
+    mach: Option<f64>,
+    speed_m_s: Option<f64>,
+    accel_m_s2: f64,
+    fuel_kg_m: Option<f64>,
+    thermal_mach: Option<f64>,
+    speed_of_sound_m_s: f64,
+) -> FrozenStateInput {
+    FrozenStateInput {
+        mach,
+        speed_m_s,
+        accel_m_s2,
+        fuel_kg_m,
+        thermal_mach,
+        speed_of_sound_m_s,
+        ..FrozenStateInput::default()
+    }
+}
+
 /// What a model is built from: a scenario, a vehicle file, or the default vehicle.
 enum Source {
     Scenario(Arc<scenario::Scenario>),
@@ -393,15 +414,14 @@ impl Model {
         thermal_mach: Option<f64>,
         speed_of_sound_m_s: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let state = FrozenStateInput {
+        let state = keywords(
             mach,
             speed_m_s,
             accel_m_s2,
             fuel_kg_m,
             thermal_mach,
             speed_of_sound_m_s,
-            ..FrozenStateInput::default()
-        };
+        );
         slf.get().modes_at(slf.py(), &state)
     }
 
@@ -416,15 +436,14 @@ impl Model {
         thermal_mach: Option<f64>,
         speed_of_sound_m_s: f64,
     ) -> PyResult<Matrices<'py>> {
-        let state = FrozenStateInput {
+        let state = keywords(
             mach,
             speed_m_s,
             accel_m_s2,
             fuel_kg_m,
             thermal_mach,
             speed_of_sound_m_s,
-            ..FrozenStateInput::default()
-        };
+        );
         slf.get().matrices_at(slf.py(), &state)
     }
 
@@ -500,15 +519,14 @@ macro_rules! on_a_cached_model {
             basis: Option<&str>,
             speed_of_sound_m_s: f64,
         ) -> PyResult<$out<'py>> {
-            let state = FrozenStateInput {
+            let state = keywords(
                 mach,
                 speed_m_s,
                 accel_m_s2,
                 fuel_kg_m,
                 thermal_mach,
                 speed_of_sound_m_s,
-                ..FrozenStateInput::default()
-            };
+            );
             cached_model(scenario_or_vehicle, modes, basis)?.$at(py, &state)
         }
     };
