@@ -471,14 +471,11 @@ fn too_many_arguments_by_file(files: &[(String, String)]) -> BTreeMap<String, us
         .collect()
 }
 
-/// The most `#[allow(clippy::too_many_arguments)]` python/src may hold (its frozen state as
-/// six arguments); it may only fall, to the goal of none.
-const PYTHON_TOO_MANY_ARGUMENTS_AT_MOST: usize = 1;
-
-/// Invariant: `clippy::too_many_arguments` is silenced nowhere outside `python/src`, and there at
-/// most [`PYTHON_TOO_MANY_ARGUMENTS_AT_MOST`] times.
+/// Invariant: `clippy::too_many_arguments` is silenced nowhere: a function with more than seven
+/// parameters takes a struct instead (Python's keywords are parameters of Python functions in
+/// python/python/hyperbeam_sim/).
 #[test]
-fn too_many_arguments_is_silenced_only_in_python() {
+fn too_many_arguments_is_silenced_nowhere() {
     let root = root();
     let files: Vec<(String, String)> = files_under(&root, ".", &[".rs"])
         .into_iter()
@@ -490,32 +487,28 @@ fn too_many_arguments_is_silenced_only_in_python() {
         .collect();
     assert!(files.len() > 100, "only {} files scanned", files.len());
     let by_file = too_many_arguments_by_file(&files);
-    let outside: Vec<_> = by_file
-        .iter()
-        .filter(|(f, _)| !f.starts_with("python/src/"))
-        .collect();
-    assert!(outside.is_empty(), "{outside:?}");
-    let python: usize = by_file.values().sum();
-    assert!(
-        python <= PYTHON_TOO_MANY_ARGUMENTS_AT_MOST,
-        "python/src silences too_many_arguments {python} times (at most {PYTHON_TOO_MANY_ARGUMENTS_AT_MOST})"
-    );
+    assert!(by_file.is_empty(), "silenced in {by_file:?}");
 }
 
 #[test]
 fn the_too_many_arguments_check_bites() {
-    let python = read(&root().join("python/src/lib.rs"));
-    assert_eq!(
-        too_many_arguments_allows(&python),
-        PYTHON_TOO_MANY_ARGUMENTS_AT_MOST
-    );
-    let planted = [(
-        "src/commands/state.rs".to_string(),
-        "/// A state.\n#[allow(clippy::too_many_arguments)]\nfn f() {}\n".to_string(),
-    )];
+    let planted = [
+        (
+            "src/commands/state.rs".to_string(),
+            "/// A state.\n#[allow(clippy::too_many_arguments)]\nfn f() {}\n".to_string(),
+        ),
+        (
+            "python/src/lib.rs".to_string(),
+            "        #[allow(clippy::too_many_arguments)]\n        fn g() {}\n".to_string(),
+        ),
+        ("src/lib.rs".to_string(), "fn h() {}\n".to_string()),
+    ];
     assert_eq!(
         too_many_arguments_by_file(&planted),
-        BTreeMap::from([("src/commands/state.rs".to_string(), 1)])
+        BTreeMap::from([
+            ("python/src/lib.rs".to_string(), 1),
+            ("src/commands/state.rs".to_string(), 1)
+        ])
     );
     assert_eq!(
         too_many_arguments_allows("#![expect(clippy::too_many_arguments, reason = \"x\")]"),

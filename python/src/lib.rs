@@ -1,7 +1,8 @@
-//! `hyperbeam_sim`: hyperbeam from Python. Scenarios (loaded, changed by key path, pickled
-//! self-contained), frozen-time modes and matrices on a cached model, and time-domain runs
-//! returning numpy arrays; errors as `ScenarioError` / `NumericalError` with the CLI's
-//! messages. Runs release the GIL and stop on Ctrl-C (docs: python/README.md).
+//! `hyperbeam_sim._native`, the compiled part of the `hyperbeam_sim` package: scenarios
+//! (loaded, changed by key path, pickled self-contained), frozen-time modes and matrices on a
+//! cached model, and time-domain runs returning numpy arrays; errors as `ScenarioError` /
+//! `NumericalError` with the CLI's messages. Runs release the GIL and stop on Ctrl-C (docs:
+//! python/README.md).
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, ToPyArray};
 use pyo3::create_exception;
@@ -462,19 +463,24 @@ type Matrices<'py> = (
 );
 
 /// A cached model's key (its source, modes, basis) and the model.
-type CachedModel = (String, Option<usize>, Option<String>, Arc<Model>);
+type CachedModel = (String, Option<usize>, Option<String>, Py<Model>);
 
-/// The models built by the module-level `modes` and `matrices`, by (source, modes, basis):
-/// a sweep from Python builds each once.
+/// The models built by the module-level `modes` and `matrices`, by (source, modes, basis).
 static MODELS: Mutex<Vec<CachedModel>> = Mutex::new(Vec::new());
 const CACHED_MODELS: usize = 8;
 
-fn cached_model(
-    object: Option<&Bound<'_, PyAny>>,
+/// The cached model of a scenario, a vehicle file or the default vehicle (None), `modes` and
+/// `basis` overriding: the module-level `modes` and `matrices` (python/hyperbeam_sim/) call its
+/// methods, so a sweep from Python builds each model once.
+#[pyfunction]
+#[pyo3(signature = (scenario_or_vehicle = None, modes = None, basis = None))]
+fn _cached_model(
+    py: Python<'_>,
+    scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
     modes: Option<usize>,
     basis: Option<&str>,
-) -> PyResult<Arc<Model>> {
-    let source = Source::of(object)?;
+) -> PyResult<Py<Model>> {
+    let source = Source::of(scenario_or_vehicle)?;
     let (key, basis_key) = (source.key(), basis.map(str::to_string));
     let mut cache = MODELS
         .lock()
@@ -483,69 +489,16 @@ fn cached_model(
         .iter()
         .find(|(s, m, b, _)| *s == key && *m == modes && *b == basis_key)
     {
-        return Ok(model.clone());
+        return Ok(model.clone_ref(py));
     }
     // A scenario's model keeps its data alive: its address is not reused while cached.
-    let model = Arc::new(Model::build(&source, modes, basis)?);
+    let model = Py::new(py, Model::build(&source, modes, basis)?)?;
     if cache.len() >= CACHED_MODELS {
         cache.remove(0);
     }
-    cache.push((key, modes, basis_key, model.clone()));
+    cache.push((key, modes, basis_key, model.clone_ref(py)));
     Ok(model)
 }
-
-/// Defines the module-level `modes` and `matrices`: `Model.modes` and `Model.matrices` of a
-/// scenario, a vehicle file or the default vehicle (None) on a cached model, at one flight
-/// state. One definition for both, so their keywords are written once. pyo3 takes a
-/// function's keywords only as its parameters (it has no struct argument), so each has ten,
-/// the frozen state's six, the model's three and the GIL token, gathered at once into a
-/// `FrozenStateInput`; `too_many_arguments` is silenced here, for the one definition. The
-/// speed of sound's default is a literal for the reason given at `Model::modes`.
-macro_rules! on_a_cached_model {
-    ($(#[doc = $doc:literal])* $name:ident, $at:ident -> $out:ident) => {
-        $(#[doc = $doc])*
-        #[pyfunction]
-        #[pyo3(signature = (scenario_or_vehicle = None, *, mach = None, speed_m_s = None, accel_m_s2 = 0.0, fuel_kg_m = None, thermal_mach = None, modes = None, basis = None, speed_of_sound_m_s = 340.0))]
-        #[allow(clippy::too_many_arguments)]
-        fn $name<'py>(
-            py: Python<'py>,
-            scenario_or_vehicle: Option<&Bound<'_, PyAny>>,
-            mach: Option<f64>,
-            speed_m_s: Option<f64>,
-            accel_m_s2: f64,
-            fuel_kg_m: Option<f64>,
-            thermal_mach: Option<f64>,
-            modes: Option<usize>,
-            basis: Option<&str>,
-            speed_of_sound_m_s: f64,
-        ) -> PyResult<$out<'py>> {
-            let state = keywords(
-                mach,
-                speed_m_s,
-                accel_m_s2,
-                fuel_kg_m,
-                thermal_mach,
-                speed_of_sound_m_s,
-            );
-            cached_model(scenario_or_vehicle, modes, basis)?.$at(py, &state)
-        }
-    };
-}
-
-/// The modes' dict of numpy arrays.
-type ModesDict<'py> = Bound<'py, PyDict>;
-
-on_a_cached_model!(
-    /// Frozen-time modes of a scenario, a vehicle file or the default vehicle (None) at one
-    /// flight state, on a cached model.
-    modes, modes_at -> ModesDict
-);
-
-on_a_cached_model!(
-    /// M, C, K of a scenario, a vehicle file or the default vehicle (None) at one flight state,
-    /// on a cached model.
-    matrices, matrices_at -> Matrices
-);
 
 /// What a run keeps: every `every`-th response sample and tracking instant, and the events.
 #[derive(Default)]
@@ -802,17 +755,21 @@ fn run(
     }
 }
 
-/// hyperbeam from Python.
+/// The compiled part of `hyperbeam_sim`; the package (python/hyperbeam_sim/) re-exports it and
+/// adds the module-level `modes` and `matrices`.
 #[pymodule]
-fn hyperbeam_sim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("NumericalError", m.py().get_type::<NumericalError>())?;
     m.add_class::<Scenario>()?;
     m.add_class::<Model>()?;
     m.add_class::<RunResult>()?;
-    m.add_function(wrap_pyfunction!(modes, m)?)?;
-    m.add_function(wrap_pyfunction!(matrices, m)?)?;
+    m.add(
+        "DEFAULT_SPEED_OF_SOUND_M_S",
+        trajectory::DEFAULT_SPEED_OF_SOUND_M_S,
+    )?;
+    m.add_function(wrap_pyfunction!(_cached_model, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario_from_state, m)?)?;
     Ok(())

@@ -174,14 +174,32 @@ def test_the_cli_and_python_refuse_a_frozen_value_with_the_same_message(keyword,
 
 
 def test_the_default_speed_of_sound_is_the_clis():
-    """Guards against the default of speed_of_sound_m_s drifting from the CLI's (pyo3 shows a
-    default only when it is written as a literal), in the signature or in the numbers."""
+    """Guards against the default of speed_of_sound_m_s drifting from the CLI's, in the
+    signatures (the compiled Model's methods write it as a literal: pyo3 shows a default only
+    then), in the package's constant or in the numbers."""
     help_text = cli("modes", "--help").stdout
     cli_default = float(help_text.split("--speed-of-sound-m-s", 1)[1].split("[default: ", 1)[1].split("]", 1)[0])
+    assert hb.DEFAULT_SPEED_OF_SOUND_M_S == cli_default
     for function in (hb.modes, hb.matrices, hb.Model.modes, hb.Model.matrices):
         default = inspect.signature(function).parameters["speed_of_sound_m_s"].default
         assert default == cli_default, function
     assert hb.modes(None, mach=2.0)["speed_m_s"] == 2.0 * cli_default
+
+
+def test_the_module_functions_take_the_model_keywords_and_the_flight_state_keywords():
+    """Guards against the Python `modes`/`matrices` and the compiled Model drifting apart: the
+    module-level functions take Model's three arguments and its methods' flight state, with the
+    same defaults, keyword-only after the first."""
+    model = inspect.signature(hb.Model).parameters
+    for function, method in ((hb.modes, hb.Model.modes), (hb.matrices, hb.Model.matrices)):
+        parameters = inspect.signature(function).parameters
+        state = {k: v.default for k, v in inspect.signature(method).parameters.items() if k != "self"}
+        assert {k: v.default for k, v in parameters.items() if k in state} == state, function
+        assert set(parameters) == set(state) | set(model), function
+        assert [k for k, v in parameters.items() if v.kind is v.POSITIONAL_OR_KEYWORD] == ["scenario_or_vehicle"]
+        assert all(parameters[k].default == model[k].default for k in model), function
+    with pytest.raises(TypeError):
+        hb.modes(None, 2.0)
 
 
 def test_a_numerical_failure_raises_with_the_flight_state(tmp_path):

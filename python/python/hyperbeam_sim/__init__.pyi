@@ -7,6 +7,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+DEFAULT_SPEED_OF_SOUND_M_S: float
+"""The speed of sound (m/s) where the flight state gives none (the CLI's default)."""
 
 class ScenarioError(Exception):
     """Bad input: names the file, the key and the allowed range (the CLI's exit-2 message)."""
