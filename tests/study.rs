@@ -664,6 +664,31 @@ fn sigint_stops_after_the_cases_in_flight_with_a_valid_partial_table() {
     assert!(manifest(&out).complete);
 }
 
+/// Ctrl-C after the last case has started: the cases in flight finish, so the table is
+/// complete, and the study still exits 130, so a script around it stops as the user asked.
+/// Guards against a stop that is heard but reported as a plain success.
+#[test]
+fn sigint_after_every_case_started_gives_a_complete_table_and_exit_130() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    base_scenario(dir.path(), 1.5);
+    // Both cases start at once (--jobs 2): case 0 flies 1.3 s, case 1 (at 8 m/s²) 64 s.
+    let study = study_file(
+        dir.path(),
+        "last.study.toml",
+        "[[parameter]]\nkey = \"flight.accel_m_s2\"\nvalues = [400.0, 8.0]\n",
+    );
+    let out = dir.path().join("out");
+    let child = study_until_first_part(&study, &out);
+    sigint(&child);
+    let o = child.wait_with_output().expect("wait");
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+    let m = manifest(&out);
+    assert!(m.complete, "every case had started, so every case finished");
+    let rows = csv_rows(&out.join("cases.csv"));
+    assert_eq!(rows.len(), 2);
+    assert!(rows.iter().all(|r| r["status"] == "completed"), "{rows:?}");
+}
+
 #[test]
 fn an_output_failure_of_a_case_stops_the_study_and_resume_finishes_it() {
     let dir = tempfile::tempdir().expect("tempdir");

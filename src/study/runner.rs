@@ -70,7 +70,8 @@ pub struct Outcome {
     pub failures: Vec<CaseRow>,
     /// Rows found from earlier runs (`--resume`).
     pub resumed: u64,
-    /// A signal stopped it before every case ran.
+    /// A signal asked it to stop (exit 130). The table may still be complete: the cases in
+    /// flight finish, and every case may have started already.
     pub interrupted: bool,
     /// Whether the table holds every case of the shard, none interrupted.
     pub complete: bool,
@@ -357,7 +358,7 @@ pub fn run(plan: &Plan, layout: &Layout, options: &RunOptions, stop: &Stop) -> R
         std::fs::remove_dir(layout.dir.join("parts")).ok();
     }
     outcome.resumed = resumed;
-    outcome.interrupted = stop.requested() && !outcome.complete;
+    outcome.interrupted = stop.requested();
     outcome.wall_s = started.elapsed().as_secs_f64();
     Ok(outcome)
 }
