@@ -533,14 +533,10 @@ impl StructuralModel {
             .collect();
         let total = |seg: usize, x: f64| -> (f64, f64) {
             let s = &v.segments[seg];
-            let p = s.section_at(x);
-            let mut rho = s.material.density_kg_m3 * p.area_m2;
-            for (region, &f) in v.fuel_regions.iter().zip(&load.fuel_kg_m) {
-                if region.segments.contains(&seg) {
-                    rho += f;
-                }
-            }
-            (rho, s.material.density_kg_m3 * p.area_slope_m)
+            (
+                v.mass_per_length_kg_m(seg, x, &load.fuel_kg_m),
+                s.material.density_kg_m3 * s.section_at(x).area_slope_m,
+            )
         };
         let field = self.field_from(&rule, &total);
         let mut coefficients = Coefficients::default();
@@ -569,17 +565,9 @@ impl StructuralModel {
 
     /// The boundary matrix [ρφᵢφⱼ]₀ˡ = ρ(l)φ(l)φ(l)ᵀ − ρ(0)φ(0)φ(0)ᵀ at `load`'s fuel.
     pub fn boundary_matrix(&self, load: &LoadState) -> DMatrix<f64> {
-        let v = &self.vehicle;
-        let rho_at = |seg: usize, x: f64| -> f64 {
-            let mut rho = v.segments[seg].structural_kg_m(x);
-            for (region, &f) in v.fuel_regions.iter().zip(&load.fuel_kg_m) {
-                if region.segments.contains(&seg) {
-                    rho += f;
-                }
-            }
-            rho
-        };
+        let (v, fuel) = (&self.vehicle, &load.fuel_kg_m);
         let last = v.segments.len() - 1;
-        rho_at(last, v.length_m()) * &self.ends[0] - rho_at(0, 0.0) * &self.ends[1]
+        v.mass_per_length_kg_m(last, v.length_m(), fuel) * &self.ends[0]
+            - v.mass_per_length_kg_m(0, 0.0, fuel) * &self.ends[1]
     }
 }

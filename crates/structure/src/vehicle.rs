@@ -458,6 +458,18 @@ impl Vehicle {
         points
     }
 
+    /// ρ(x) = ρ*·A(x) + Σᵣ fᵣ·χᵣ(x) at x on segment `segment` (kg/m), with `fuel_kg_m` per
+    /// fuel region: the structure's mass per length plus the fuel of each region over it.
+    pub fn mass_per_length_kg_m(&self, segment: usize, x_m: f64, fuel_kg_m: &[f64]) -> f64 {
+        let mut rho = self.segments[segment].structural_kg_m(x_m);
+        for (region, &f) in self.fuel_regions.iter().zip(fuel_kg_m) {
+            if region.segments.contains(&segment) {
+                rho += f;
+            }
+        }
+        rho
+    }
+
     /// Initial fuel per region (kg/m).
     pub fn initial_fuel_kg_m(&self) -> Vec<f64> {
         self.fuel_regions.iter().map(|r| r.initial_kg_m).collect()

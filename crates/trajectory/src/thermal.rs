@@ -87,6 +87,21 @@ pub fn interval(xs: &[f64], x: f64) -> (usize, f64) {
     (i, (x - xs[i]) / (xs[i + 1] - xs[i]))
 }
 
+/// y(x) of the knots (xₛ, y(i)), xs increasing: linear between knots, the end values beyond
+/// them. The one interpolation of a temperature rise along the body: a Mach station's table
+/// and the shape the structure reads from it give the same bits.
+fn linear_between(xs: &[f64], y: impl Fn(usize) -> f64, x: f64) -> f64 {
+    let last = xs.len() - 1;
+    if x <= xs[0] {
+        return y(0);
+    }
+    if x >= xs[last] {
+        return y(last);
+    }
+    let (i, f) = interval(xs, x);
+    y(i) + f * (y(i + 1) - y(i))
+}
+
 /// T = T_ref + Σₛ wₛ ΔTₛ (K): the temperature of station weights `weights` and the stations'
 /// rises `delta_t_k` at one point.
 pub fn temperature_from(weights: &[f64], delta_t_k: impl Iterator<Item = f64>) -> f64 {
@@ -167,10 +182,8 @@ impl ThermalShape {
     pub fn from_station(station: &ThermalStation) -> Self {
         Self {
             x_over_l: station.x_over_l.clone(),
-            delta_t_k: station
-                .x_over_l
-                .iter()
-                .map(|&x| station.delta_t_k(x))
+            delta_t_k: (0..station.x_over_l.len())
+                .map(|i| station.row_delta_t_k(i))
                 .collect(),
         }
     }
@@ -188,15 +201,7 @@ impl ThermalShape {
 
     /// ψ(x/l): linear between knots, the end values beyond them.
     pub fn at(&self, x_over_l: f64) -> f64 {
-        let (xs, ts) = (&self.x_over_l, &self.delta_t_k);
-        if x_over_l <= xs[0] {
-            return ts[0];
-        }
-        if x_over_l >= xs[xs.len() - 1] {
-            return ts[ts.len() - 1];
-        }
-        let (i, f) = interval(xs, x_over_l);
-        ts[i] + f * (ts[i + 1] - ts[i])
+        linear_between(&self.x_over_l, |i| self.delta_t_k[i], x_over_l)
     }
 }
 
@@ -219,11 +224,12 @@ impl ThermalStation {
     /// ΔT_s(x) = (T_windward + T_leeward)/2 − T_ref, linear interpolation between rows
     /// (x/l clamped to [0, 1]).
     pub fn delta_t_k(&self, x_over_l: f64) -> f64 {
-        let xs = &self.x_over_l;
-        let mean = |i: usize| 0.5 * (self.windward_k[i] + self.leeward_k[i]);
-        let x = x_over_l.clamp(xs[0], xs[xs.len() - 1]);
-        let (i, f) = interval(xs, x);
-        mean(i) + f * (mean(i + 1) - mean(i)) - T_REF_K
+        linear_between(&self.x_over_l, |i| self.row_delta_t_k(i), x_over_l)
+    }
+
+    /// ΔT_s at row `i`: (T_windward + T_leeward)/2 − T_ref.
+    fn row_delta_t_k(&self, i: usize) -> f64 {
+        0.5 * (self.windward_k[i] + self.leeward_k[i]) - T_REF_K
     }
 
     /// Reads and checks a table: `#` comment lines and blank lines, then [`CSV_HEADER`], then
@@ -380,6 +386,28 @@ mod tests {
         let edge = format!("{CSV_HEADER}\n0,10000,1e-3\n1,300,300\n");
         let st = ThermalStation::from_csv_text(2.0, Path::new("t.csv"), &edge).expect("in range");
         assert!(st.delta_t_k(0.0).is_finite());
+    }
+
+    /// Guards against the recorded T(x) of a Mach table and the ψ the structure integrates
+    /// from it being two interpolations: they agree to the bit, between rows and beyond them.
+    #[test]
+    fn a_station_and_its_shape_give_the_same_bits() {
+        let st = ThermalStation {
+            mach: 2.0,
+            source: "t.csv".into(),
+            x_over_l: vec![0.0, 0.13, 0.4, 0.77, 1.0],
+            windward_k: vec![301.7, 512.3, 880.1, 640.9, 433.3],
+            leeward_k: vec![300.1, 377.7, 611.3, 500.5, 401.9],
+        };
+        let shape = ThermalShape::from_station(&st);
+        for k in -10..=1010 {
+            let x = f64::from(k) * 1e-3 + 1e-4 / 3.0;
+            assert_eq!(
+                st.delta_t_k(x).to_bits(),
+                shape.at(x).to_bits(),
+                "x/l = {x}"
+            );
+        }
     }
 
     #[test]
