@@ -679,7 +679,7 @@ fn panics_outside_tests_say_why_they_cannot_happen() {
 
 #[test]
 fn the_panic_check_bites() {
-    let file = "crates/structure/src/modal.rs";
+    let file = "crates/structure/src/eigen.rs";
     let real = read(&root().join(file));
     assert!(unexplained_panics(file, &real).is_empty());
     let unwrap = real.replacen("let n = a.nrows();", "let n = Some(a.nrows()).unwrap();", 1);
@@ -1068,4 +1068,313 @@ fn the_link_check_bites() {
         ]
     );
     assert!(broken_links(&root, "docs/model.md", "[a](../README.md)").is_empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// No import circle between the files of a crate.
+
+/// The module path of a source file, relative to its crate's `src/`: `lib.rs` and `main.rs` are
+/// the crate root (`""`), `a.rs` and `a/mod.rs` are `a`, `a/b.rs` is `a::b`.
+fn module_of(file: &str) -> String {
+    let path = file.strip_suffix(".rs").expect("a Rust file");
+    let path = path.strip_suffix("/mod").unwrap_or(path);
+    if matches!(path, "lib" | "main") {
+        String::new()
+    } else {
+        path.replace('/', "::")
+    }
+}
+
+/// `text` without its comments and without its `#[cfg(test)]` modules (skipped from their
+/// `mod` line to the brace that closes it).
+fn non_test_code(text: &str) -> String {
+    let mut out = String::new();
+    let mut after_cfg_test = false;
+    let mut skipping_depth = 0_i64;
+    for line in text.lines() {
+        let code = line.split("//").next().unwrap_or("");
+        let braces = code.matches('{').count() as i64 - code.matches('}').count() as i64;
+        if skipping_depth > 0 {
+            skipping_depth += braces;
+            continue;
+        }
+        let trimmed = code.trim();
+        let declares_mod = ["mod ", "pub mod ", "pub(crate) mod "]
+            .iter()
+            .any(|m| trimmed.starts_with(m));
+        if after_cfg_test && declares_mod {
+            skipping_depth = braces;
+            after_cfg_test = false;
+            continue;
+        }
+        after_cfg_test = trimmed == "#[cfg(test)]";
+        out.push_str(code);
+        out.push('\n');
+    }
+    out
+}
+
+/// The paths of the use tree at the start of `text` (`a::b`, `a::{b, c::{d, e}}`, `a::*`), each
+/// as its segments after `prefix`; what follows the last segment (`*`, `self`, `as x`, a call)
+/// adds none.
+fn use_tree(text: &str, prefix: &[String], out: &mut Vec<Vec<String>>) {
+    let mut segments = prefix.to_vec();
+    let mut rest = text.trim_start();
+    loop {
+        let len = rest.find(|c: char| !is_ident(c)).unwrap_or(rest.len());
+        if len == 0 {
+            break;
+        }
+        segments.push(rest[..len].to_string());
+        let Some(after) = rest[len..].strip_prefix("::") else {
+            break;
+        };
+        rest = after.trim_start();
+        if let Some(group) = rest.strip_prefix('{') {
+            // Each item of the group, split at the commas outside inner groups.
+            let (mut depth, mut start) = (0, 0);
+            for (i, c) in group.char_indices() {
+                match c {
+                    '{' => depth += 1,
+                    '}' if depth == 0 => {
+                        use_tree(&group[start..i], &segments, out);
+                        return;
+                    }
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => {
+                        use_tree(&group[start..i], &segments, out);
+                        start = i + 1;
+                    }
+                    _ => {}
+                }
+            }
+            return;
+        }
+    }
+    out.push(segments);
+}
+
+/// The paths that the code of the file at module path `module` names through `crate::…` and
+/// `super::…` (in `use` and inline), each as its segments from the crate root.
+fn named_paths(module: &str, code: &str) -> Vec<Vec<String>> {
+    let mut paths = Vec::new();
+    for start in ["crate::", "super::"] {
+        for (at, _) in code.match_indices(start) {
+            let before = code[..at].chars().next_back();
+            if before.is_some_and(|c| is_ident(c) || c == ':') {
+                continue;
+            }
+            use_tree(&code[at..], &[], &mut paths);
+        }
+    }
+    let here: Vec<String> = module
+        .split("::")
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect();
+    paths
+        .into_iter()
+        .map(|path| {
+            let mut absolute = here.clone();
+            let mut segments = path.as_slice();
+            if segments.first().is_some_and(|s| s == "crate") {
+                absolute.clear();
+                segments = &segments[1..];
+            }
+            while let Some(rest) = segments.strip_prefix(&["super".to_string()]) {
+                absolute.pop();
+                segments = rest;
+            }
+            absolute.extend(segments.iter().cloned());
+            absolute
+        })
+        .collect()
+}
+
+/// The circles of imports between the files of one crate: `files` are (path relative to the
+/// crate's `src/`, text). A file imports another when its non-test code names a path inside the
+/// other's module (`crate::x::y::Item` resolved to the deepest module that is a file); the crate
+/// root and the file itself do not count. Each circle is the sorted set of files that reach
+/// each other (two or more).
+fn import_circles(files: &[(String, String)]) -> Vec<Vec<String>> {
+    let file_of: BTreeMap<String, &str> = files
+        .iter()
+        .map(|(f, _)| (module_of(f), f.as_str()))
+        .filter(|(m, _)| !m.is_empty())
+        .collect();
+    let mut imports: BTreeMap<&str, BTreeSet<&str>> = BTreeMap::new();
+    for (file, text) in files {
+        let module = module_of(file);
+        for path in named_paths(&module, &non_test_code(text)) {
+            let target = (1..=path.len())
+                .rev()
+                .find_map(|n| file_of.get(&path[..n].join("::")));
+            if let Some(&target) = target.filter(|&&t| t != file) {
+                imports.entry(file).or_default().insert(target);
+            }
+        }
+    }
+    let reach = |from: &str| {
+        let mut seen = BTreeSet::new();
+        let mut stack = vec![from];
+        while let Some(f) = stack.pop() {
+            for &next in imports.get(f).into_iter().flatten() {
+                if seen.insert(next) {
+                    stack.push(next);
+                }
+            }
+        }
+        seen
+    };
+    let reachable: BTreeMap<&str, BTreeSet<&str>> =
+        files.iter().map(|(f, _)| (f.as_str(), reach(f))).collect();
+    let mut circles = BTreeSet::new();
+    for (a, from_a) in &reachable {
+        let circle: Vec<String> = from_a
+            .iter()
+            .filter(|b| reachable[*b].contains(a))
+            .map(|b| b.to_string())
+            .collect();
+        if circle.len() >= 2 {
+            circles.insert(circle);
+        }
+    }
+    circles.into_iter().collect()
+}
+
+/// Each crate's source files, as (its `src/` directory, [(path relative to it, text)]).
+fn crate_sources(root: &Path) -> Vec<(String, Vec<(String, String)>)> {
+    source_dirs(root)
+        .into_iter()
+        .map(|(src, files)| {
+            let files = files
+                .iter()
+                .map(|f| {
+                    let relative = f.strip_prefix(&format!("{src}/")).expect("under src/");
+                    (relative.to_string(), read(&root.join(f)))
+                })
+                .collect();
+            (src, files)
+        })
+        .collect()
+}
+
+/// Invariant: inside each crate, imports between files point one way: no file reaches itself
+/// through `crate::…` or `super::…` paths.
+#[test]
+fn no_import_circle_between_the_files_of_a_crate() {
+    let root = root();
+    let crates = crate_sources(&root);
+    assert_eq!(crates.len(), LAYERS.len());
+    let found: Vec<String> = crates
+        .iter()
+        .flat_map(|(src, files)| {
+            import_circles(files)
+                .into_iter()
+                .map(move |circle| format!("{src}: {}", circle.join(" ↔ ")))
+        })
+        .collect();
+    assert!(found.is_empty(), "{found:#?}");
+}
+
+#[test]
+fn the_import_circle_check_bites() {
+    // A small crate: a → b → c, a → d::e; d/mod.rs imports nothing.
+    let base = [
+        (
+            "lib.rs",
+            "mod a;\nmod b;\nmod c;\nmod d;\npub use a::Item;\n",
+        ),
+        (
+            "a.rs",
+            "//! A.\nuse crate::b::helper;\nuse crate::d::e::deep;\npub struct Item;\n",
+        ),
+        ("b.rs", "//! B.\nuse super::c::Leaf;\npub fn helper() {}\n"),
+        ("c.rs", "//! C.\npub struct Leaf;\n"),
+        ("d/mod.rs", "//! D.\npub mod e;\n"),
+        ("d/e.rs", "//! E.\npub fn deep() {}\n"),
+    ];
+    let circles_with = |file: &str, planted: &str| {
+        let files: Vec<(String, String)> = base
+            .iter()
+            .map(|(f, text)| {
+                let extra = if *f == file { planted } else { "" };
+                (f.to_string(), format!("{text}{extra}"))
+            })
+            .collect();
+        import_circles(&files)
+    };
+    let circle = |files: &[&str]| vec![files.iter().map(|f| f.to_string()).collect::<Vec<_>>()];
+    assert!(circles_with("b.rs", "").is_empty());
+    for (file, planted, expected) in [
+        ("b.rs", "use crate::a::Item;\n", circle(&["a.rs", "b.rs"])),
+        (
+            "b.rs",
+            "use crate::{c::Leaf, a::{self, Item}};\n",
+            circle(&["a.rs", "b.rs"]),
+        ),
+        (
+            "b.rs",
+            "fn f() -> crate::a::Item {\n    crate::a::Item\n}\n",
+            circle(&["a.rs", "b.rs"]),
+        ),
+        (
+            "b.rs",
+            "#[cfg(test)]\nuse crate::a::Item;\n",
+            circle(&["a.rs", "b.rs"]),
+        ),
+        (
+            "c.rs",
+            "use crate::a::Item;\n",
+            circle(&["a.rs", "b.rs", "c.rs"]),
+        ),
+        (
+            "d/e.rs",
+            "use super::super::a::Item;\n",
+            circle(&["a.rs", "d/e.rs"]),
+        ),
+        // a names d::e, the deepest file, not d/mod.rs.
+        ("d/mod.rs", "use super::a::Item;\n", vec![]),
+        // The crate root and its re-exports are no edge.
+        ("b.rs", "use crate::Item;\n", vec![]),
+        (
+            "b.rs",
+            "#[cfg(test)]\nmod tests {\n    use crate::a::Item;\n    fn f() {\n        if true {}\n    }\n}\n",
+            vec![],
+        ),
+        (
+            "b.rs",
+            "// crate::a::Item\n/// [`crate::a::Item`]\n",
+            vec![],
+        ),
+    ] {
+        assert_eq!(circles_with(file, planted), expected, "{file}: {planted}");
+    }
+
+    // The real recorder, with mcap_header.rs importing from mcap_recorder.rs again.
+    let recorder = crate_sources(&root())
+        .into_iter()
+        .find(|(src, _)| src == "crates/recorder/src")
+        .map(|(_, files)| files)
+        .expect("the recorder's sources");
+    assert!(import_circles(&recorder).is_empty());
+    let planted: Vec<(String, String)> = recorder
+        .into_iter()
+        .map(|(f, text)| {
+            let text = if f == "mcap_header.rs" {
+                text.replacen(
+                    "use crate::mcap_topics::{",
+                    "use crate::mcap_recorder::{",
+                    1,
+                )
+            } else {
+                text
+            };
+            (f, text)
+        })
+        .collect();
+    assert_eq!(
+        import_circles(&planted),
+        circle(&["mcap_header.rs", "mcap_recorder.rs"])
+    );
 }

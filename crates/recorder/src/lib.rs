@@ -73,11 +73,13 @@ mod error;
 mod json;
 mod mcap_header;
 mod mcap_recorder;
+mod mcap_topics;
 mod messages;
 mod options;
 pub mod output_file;
 mod rerun_batches;
 mod rerun_blueprint;
+mod rerun_entities;
 mod rerun_recorder;
 mod rrd_file;
 mod schemas;
@@ -87,25 +89,17 @@ mod writer_thread;
 pub use beam::{DRAWN_AMPLITUDE_PER_LENGTH, SHAPE_SPACING_PER_LENGTH};
 pub use error::RecorderError;
 pub use json::recorded_summary;
-pub use mcap_recorder::{
-    ATTACHMENT_SCENARIO, ATTACHMENT_SUMMARY, METADATA_RUN, METADATA_SUMMARY, McapRecorder,
-    TOPIC_BEAM, TOPIC_EVENTS, TOPIC_FLIGHT_STATE, TOPIC_MODES, TOPIC_RESPONSE, TOPIC_TEMPERATURE,
+pub use mcap_recorder::McapRecorder;
+pub use mcap_topics::{
+    ATTACHMENT_SCENARIO, ATTACHMENT_SUMMARY, METADATA_RUN, METADATA_SUMMARY, TOPIC_BEAM,
+    TOPIC_EVENTS, TOPIC_FLIGHT_STATE, TOPIC_MODES, TOPIC_RESPONSE, TOPIC_TEMPERATURE, TOPICS,
 };
 pub use output_file::{OutputError, OutputFault, OutputFile, partial_path};
-pub use rerun_recorder::{
+pub use rerun_entities::{
     APPLICATION_ID, ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE,
     ENTITY_LOG_GROWTH, ENTITY_Q, ENTITY_Q_DOT, ENTITY_SCENARIO, ENTITY_SUMMARY,
     ENTITY_TEMPERATURE_PROFILE, ENTITY_WORST_CASE_LOG_GROWTH, FLIGHT_SCALARS, FlightScalar,
-    MODE_SCALARS, RerunRecorder, TIMELINE, fuel_entity, mode_entity, shape_entity,
+    MODE_SCALARS, TIMELINE, fuel_entity, mode_entity, shape_entity,
 };
+pub use rerun_recorder::RerunRecorder;
 pub use scenario::RecordingOptions;
-
-/// All MCAP topics, in the order their channels are registered.
-pub const TOPICS: [&str; 6] = [
-    TOPIC_FLIGHT_STATE,
-    TOPIC_TEMPERATURE,
-    TOPIC_RESPONSE,
-    TOPIC_MODES,
-    TOPIC_BEAM,
-    TOPIC_EVENTS,
-];

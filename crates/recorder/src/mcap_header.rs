@@ -2,7 +2,7 @@
 //! scenario attachment, the run metadata and the undeformed beam axis.
 
 use crate::RecorderError;
-use crate::mcap_recorder::{
+use crate::mcap_topics::{
     ATTACHMENT_SCENARIO, METADATA_RUN, TOPIC_BEAM, TOPIC_EVENTS, TOPIC_FLIGHT_STATE, TOPIC_MODES,
     TOPIC_RESPONSE, TOPIC_TEMPERATURE, TOPIC_WALLS,
 };

@@ -7,6 +7,7 @@ use crate::json::{self, BeamJson, LineEntity};
 use crate::mcap_header::{
     Channel, Channels, Keeps, LIBRARY, Topic, add_channels, axis_scene, write_run_header,
 };
+use crate::mcap_topics::{ATTACHMENT_SUMMARY, METADATA_SUMMARY};
 use crate::messages::{
     DEFLECTION_RGB, FlightStateMsg, LOG_INFO, LOG_WARNING, LogMsg, MODE_RGB, ModesMsg, NamedValues,
     ResponseMsg, TemperatureMsg, TemperatureStats, Time, WallsMsg, event_is_warning,
@@ -27,31 +28,6 @@ use structure::observer::{
     FlightObserver, ModesSample, ObserverError, ResponseSample, RunContext, RunEvent,
 };
 use structure::simulation::RunSummary;
-
-/// Topic of the flight state (t, v, v̇, Mach, altitude, fuel per region, T min/mean/max).
-pub const TOPIC_FLIGHT_STATE: &str = "/flight/state";
-/// Topic of the temperature field T(x).
-pub const TOPIC_TEMPERATURE: &str = "/flight/temperature";
-/// Topic of the aerothermal model's walls (only with `mode = "aerothermal"`), at the
-/// temperature field's rate.
-pub const TOPIC_WALLS: &str = "/flight/walls";
-/// Topic of the response (q, q̇, g, dg/dt).
-pub const TOPIC_RESPONSE: &str = "/response";
-/// Topic of the tracked modes and the diagonals of K and M.
-pub const TOPIC_MODES: &str = "/modes";
-/// Topic of the drawn beam (`foxglove.SceneUpdate`).
-pub const TOPIC_BEAM: &str = "/beam";
-/// Topic of the events (`foxglove.Log`).
-pub const TOPIC_EVENTS: &str = "/events";
-
-/// Attachment holding the scenario file.
-pub const ATTACHMENT_SCENARIO: &str = "scenario.toml";
-/// Attachment holding the run summary, written on finish.
-pub const ATTACHMENT_SUMMARY: &str = "summary.json";
-/// Metadata record describing the run, written on start.
-pub const METADATA_RUN: &str = "hyperbeam.run";
-/// Metadata record with the summary's top-level values, written on finish.
-pub const METADATA_SUMMARY: &str = "hyperbeam.summary";
 
 /// zstd level 1: on these JSON chunks both faster than the default level 3 (1.2 to 1.7 times
 /// the throughput) and smaller (the 10.2 s boost: 19.5 MB instead of 19.9 MB).

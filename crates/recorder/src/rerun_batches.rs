@@ -2,7 +2,7 @@
 //! buffered per entity and sent with `send_columns` (bounded memory, few calls).
 
 use crate::RecorderError;
-use crate::rerun_recorder::TIMELINE;
+use crate::rerun_entities::TIMELINE;
 use rerun::{RecordingStream, TimeColumn};
 
 /// Scalar columns sharing one time column, sent together by `send_columns`.

@@ -1,6 +1,6 @@
 //! The layout a Rerun recording opens with.
 
-use crate::rerun_recorder::{
+use crate::rerun_entities::{
     ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE, ENTITY_LOG_GROWTH,
     ENTITY_SCENARIO, ENTITY_SUMMARY, ENTITY_TEMPERATURE_PROFILE, ENTITY_WALL_PROFILES,
     ENTITY_WORST_CASE_LOG_GROWTH, fuel_entity, mode_entity, shape_entity,

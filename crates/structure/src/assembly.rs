@@ -31,45 +31,9 @@ use crate::terms::{
 };
 use crate::vehicle::Vehicle;
 use nalgebra::DMatrix;
-use std::sync::Arc;
-
-/// One shape ψ(x/l) of the temperature field, ΔT(x, t) = Σ_k w_k(t)·ψ_k(x/l) (the flight's
-/// [`trajectory::Flight::thermal_shapes`]); K gets one coefficient matrix per shape.
-#[derive(Clone)]
-pub enum TemperatureProfile {
-    /// Piecewise linear in x/l between knots (held beyond the ends).
-    Shape(trajectory::ThermalShape),
-    /// A smooth function of x/l.
-    Function(Arc<dyn Fn(f64) -> f64 + Send + Sync>),
-}
-
-impl std::fmt::Debug for TemperatureProfile {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Shape(shape) => write!(f, "Shape({} knots)", shape.x_over_l.len()),
-            Self::Function(_) => write!(f, "Function"),
-        }
-    }
-}
-
-impl TemperatureProfile {
-    /// ψ at x/l.
-    pub fn delta_t_k(&self, x_over_l: f64) -> f64 {
-        match self {
-            Self::Function(f) => f(x_over_l),
-            Self::Shape(shape) => shape.at(x_over_l),
-        }
-    }
-
-    fn knots(&self) -> &[f64] {
-        match self {
-            Self::Shape(shape) => &shape.x_over_l,
-            Self::Function(_) => &[],
-        }
-    }
-}
 
 pub use crate::terms::LoadState;
+pub use crate::terms::thermal::TemperatureProfile;
 
 /// M, C, K at one instant.
 #[derive(Clone, Debug, PartialEq)]

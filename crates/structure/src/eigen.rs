@@ -1,4 +1,5 @@
-//! Eigenvalues and right eigenvectors of a small real square matrix, unblocked.
+//! Eigenvalues and right eigenvectors of a real square matrix: [`eigen_general`], the solver
+//! of the frozen-time analysis and the eigenbasis, and the small unblocked one it calls.
 //!
 //! Householder reduction to upper Hessenberg form, the Francis double-shift QR iteration on it,
 //! and back-substitution of the quasi-triangular Schur form: the EISPACK `orthes` + `hqr2`
@@ -7,9 +8,10 @@
 //!
 //! For the 2n×2n state matrices of the frozen-time analysis (n ≈ 6) this is several times
 //! faster than a blocked LAPACK-style solver, whose set-up dominates at that size. The tests
-//! compare it with faer's solver; [`crate::modal::eigen_general`] falls back to faer when the
-//! iteration does not converge.
+//! compare it with faer's solver; [`eigen_general`] takes faer's above [`SMALL_EIGEN_SIZE`]
+//! and when the iteration does not converge.
 
+use crate::error::{NumericalKind, StructureError};
 use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;
@@ -22,6 +24,50 @@ const SWEEPS_PER_EIGENVALUE: usize = 30;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("the QR iteration did not converge")]
 pub struct NoConvergence;
+
+/// Largest matrix given to [`eigen_small`]; faer's blocked solver above (measured on random
+/// matrices: 2.5× faster at 12×12, 1.3× at 24×24, even at 32×32).
+const SMALL_EIGEN_SIZE: usize = 24;
+
+/// Eigenvalues and unit eigenvectors of a real square matrix: [`eigen_small`] up to
+/// [`SMALL_EIGEN_SIZE`] (unblocked, fast at that size), faer's solver above it or if the small
+/// solver's QR iteration does not converge.
+pub fn eigen_general(
+    a: &DMatrix<f64>,
+    t_s: f64,
+) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
+    let n = a.nrows();
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(StructureError::numerical(
+            t_s,
+            NumericalKind::NonFinite,
+            "non-finite entry in the matrix of the eigenproblem",
+        ));
+    }
+    if n <= SMALL_EIGEN_SIZE
+        && let Ok(result) = eigen_small(a)
+    {
+        return Ok(result);
+    }
+    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+    let evd = faer::linalg::solvers::Eigen::new_from_real(m.as_ref()).map_err(|e| {
+        StructureError::numerical(
+            t_s,
+            NumericalKind::EigenSolve,
+            format!("eigen-solve of a {n}x{n} matrix failed: {e:?}"),
+        )
+    })?;
+    let (s, u) = (evd.S(), evd.U());
+    let values: Vec<C64> = (0..n).map(|k| s[k]).collect();
+    let vectors = (0..n)
+        .map(|k| {
+            let v = DVector::from_iterator(n, (0..n).map(|i| u[(i, k)]));
+            let norm = v.norm();
+            v / Complex::new(norm, 0.0)
+        })
+        .collect();
+    Ok((values, vectors))
+}
 
 /// Eigenvalues λₖ and unit-norm eigenvectors vₖ (A vₖ = λₖ vₖ) of the real square `a`; complex
 /// ones come in conjugate pairs. Err when the QR iteration does not converge.

@@ -21,8 +21,8 @@
 //! the caller solves afresh.
 
 use crate::dense::{Lu, gemm};
+use crate::eigen::eigen_general;
 use crate::error::{NumericalKind, StructureError};
-use crate::modal::eigen_general;
 use nalgebra::{Complex, DMatrix, DVector};
 
 type C64 = Complex<f64>;

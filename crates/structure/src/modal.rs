@@ -15,6 +15,8 @@ use crate::eigenbasis::Eigenbasis;
 use crate::error::{NumericalKind, StructureError};
 use nalgebra::{Complex, DMatrix, DVector};
 
+pub use crate::eigen::eigen_general;
+
 /// Complex number type used for eigenvalues and shapes.
 pub type C64 = Complex<f64>;
 
@@ -157,50 +159,6 @@ const RIGID_ZERO: f64 = 1e-12;
 
 /// Relative size of the eigen-solve's round-off in σ and Im μ.
 const GROWTH_ROUND_OFF: f64 = 1e-9;
-
-/// Largest matrix given to [`crate::eigen::eigen_small`]; faer's blocked solver above (measured
-/// on random matrices: 2.5× faster at 12×12, 1.3× at 24×24, even at 32×32).
-const SMALL_EIGEN_SIZE: usize = 24;
-
-/// Eigenvalues and unit eigenvectors of a real square matrix: [`crate::eigen::eigen_small`]
-/// up to [`SMALL_EIGEN_SIZE`] (unblocked, fast at that size), faer's solver above it or if the
-/// small solver's QR iteration does not converge.
-pub fn eigen_general(
-    a: &DMatrix<f64>,
-    t_s: f64,
-) -> Result<(Vec<C64>, Vec<DVector<C64>>), StructureError> {
-    let n = a.nrows();
-    if a.iter().any(|x| !x.is_finite()) {
-        return Err(StructureError::numerical(
-            t_s,
-            NumericalKind::NonFinite,
-            "non-finite entry in the matrix of the eigenproblem",
-        ));
-    }
-    if n <= SMALL_EIGEN_SIZE
-        && let Ok(result) = crate::eigen::eigen_small(a)
-    {
-        return Ok(result);
-    }
-    let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
-    let evd = faer::linalg::solvers::Eigen::new_from_real(m.as_ref()).map_err(|e| {
-        StructureError::numerical(
-            t_s,
-            NumericalKind::EigenSolve,
-            format!("eigen-solve of a {n}x{n} matrix failed: {e:?}"),
-        )
-    })?;
-    let (s, u) = (evd.S(), evd.U());
-    let values: Vec<C64> = (0..n).map(|k| s[k]).collect();
-    let vectors = (0..n)
-        .map(|k| {
-            let v = DVector::from_iterator(n, (0..n).map(|i| u[(i, k)]));
-            let norm = v.norm();
-            v / Complex::new(norm, 0.0)
-        })
-        .collect();
-    Ok((values, vectors))
-}
 
 /// Modal assurance criterion |aᴴb|²/(‖a‖²‖b‖²) in [0, 1].
 pub fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {

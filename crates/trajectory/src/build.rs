@@ -8,16 +8,22 @@ use std::sync::Arc;
 
 use crate::config::{
     DEFAULT_INITIAL_SPEED_M_S, DEFAULT_SPEED_OF_SOUND_M_S, FlightConfig, MAX_ACCEL_M_S2,
-    MAX_INITIAL_SPEED_M_S, MIN_TIME_CONSTANT_S, SPEED_OF_SOUND_RANGE_M_S, SpeedOfSoundModel,
-    ThermalMode, TrajectoryConfig,
+    MAX_FLIGHT_S, MAX_INITIAL_SPEED_M_S, MIN_TIME_CONSTANT_S, SPEED_OF_SOUND_RANGE_M_S,
+    SpeedOfSoundModel, ThermalMode, TrajectoryConfig,
 };
 use crate::csv::read_regular_file;
-use crate::flight::{FlightEvent, FlightEventKind, MAX_FLIGHT_S};
+use crate::flight_event::{FlightEvent, FlightEventKind};
 use crate::integrator::{FlightIntegrator, hermite};
 use crate::measured::{MeasuredTrajectory, SpeedColumn};
 use crate::model::{AccelProfile, AltitudeProfile, Model, RegionBurn, SoundModel};
 use crate::thermal::ThermalStation;
 use crate::{TrajectoryError, us76};
+
+#[cfg(test)]
+thread_local! {
+    /// Accepted steps of this thread's latest end-Mach pre-pass (set by `find_end_mach`).
+    pub(crate) static END_SEARCH_STEPS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
 
 /// Validation context: the scenario file for error messages.
 pub(crate) struct Check<'a> {
@@ -723,7 +729,7 @@ pub(crate) fn find_end_mach(
         let scanned = integrator.knots().len() - 1;
         integrator.advance()?;
         #[cfg(test)]
-        crate::flight::tests::END_SEARCH_STEPS.with(|c| c.set(integrator.accepted_steps()));
+        END_SEARCH_STEPS.with(|c| c.set(integrator.accepted_steps()));
         let knots = integrator.knots();
         for i in scanned..knots.len() - 1 {
             let (k0, k1) = (&knots[i], &knots[i + 1]);

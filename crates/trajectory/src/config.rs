@@ -21,11 +21,15 @@ pub const DEFAULT_SPEED_OF_SOUND_M_S: f64 = 340.0;
 /// structure starts unheated.
 pub const DEFAULT_INITIAL_WALL_TEMPERATURE_K: f64 = crate::thermal::T_REF_K;
 
+/// Longest flight (s): the largest `end.duration_s` and measured-trajectory time, and how far
+/// the end-Mach pre-pass searches.
+pub const MAX_FLIGHT_S: f64 = 100_000.0;
+
 /// Largest `initial_speed_m_s` (m/s): 100 km/s, far beyond any flight of this model.
 pub const MAX_INITIAL_SPEED_M_S: f64 = 1e5;
 
 /// Largest |acceleration| of `accel_m_s2`, `schedule` and `accel_table` (m/s²): 10⁴ g. With
-/// [`MAX_INITIAL_SPEED_M_S`] and a flight of at most [`crate::MAX_FLIGHT_S`], v and v² stay
+/// [`MAX_INITIAL_SPEED_M_S`] and a flight of at most [`MAX_FLIGHT_S`], v and v² stay
 /// finite (and so do the structure's matrices, which scale with them).
 pub const MAX_ACCEL_M_S2: f64 = 1e5;
 

@@ -1,10 +1,7 @@
 //! [`Flight`]: a validated flight, its end time and events.
 
-use std::fmt;
 use std::path::Path;
 use std::sync::Arc;
-
-use serde::Serialize;
 
 use crate::TrajectoryError;
 use crate::build::{
@@ -12,75 +9,12 @@ use crate::build::{
 };
 use crate::build_walls::build_walls;
 use crate::config::{FlightConfig, ThermalMode};
+use crate::flight_event::FlightEvent;
 use crate::integrator::{FlightIntegrator, inner_breakpoints};
 use crate::measured::MeasuredTrajectory;
 use crate::model::Model;
 use crate::thermal::{TemperatureGrid, ThermalShape, ThermalStation, temperature_from};
 use crate::wall_field::StationHeating;
-
-/// Longest flight the end-Mach pre-pass searches (s).
-pub const MAX_FLIGHT_S: f64 = 100_000.0;
-
-/// Something that happens at a known time of the flight.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct FlightEvent {
-    /// Time (s).
-    pub t_s: f64,
-    /// What happens.
-    pub kind: FlightEventKind,
-}
-
-/// Kinds of [`FlightEvent`].
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FlightEventKind {
-    /// The acceleration schedule steps or kinks; `accel_m_s2` holds from this time on. Not
-    /// listed for a measured trajectory (`flight.trajectory`), whose acceleration steps at
-    /// every row: [`Flight::breakpoints_s`] has those times, [`Flight::measured_trajectory`]
-    /// the rows.
-    AccelBreakpoint {
-        /// Acceleration just after the breakpoint (m/s²).
-        accel_m_s2: f64,
-    },
-    /// A region starts burning (only for start_s > 0).
-    BurnStart {
-        /// Fuel region name.
-        region: String,
-    },
-    /// A region's fuel reaches 0: t = start_s + f₀/rate.
-    Burnout {
-        /// Fuel region name.
-        region: String,
-    },
-    /// Mach reaches `end.mach`; the flight ends.
-    EndMachReached {
-        /// The end Mach number.
-        mach: f64,
-    },
-}
-
-impl fmt::Display for FlightEvent {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match &self.kind {
-            FlightEventKind::AccelBreakpoint { accel_m_s2 } => {
-                write!(
-                    f,
-                    "t = {} s: acceleration becomes {accel_m_s2} m/s²",
-                    self.t_s
-                )
-            }
-            FlightEventKind::BurnStart { region } => {
-                write!(f, "t = {} s: region `{region}` starts burning", self.t_s)
-            }
-            FlightEventKind::Burnout { region } => {
-                write!(f, "t = {} s: region `{region}` burns out", self.t_s)
-            }
-            FlightEventKind::EndMachReached { mach } => {
-                write!(f, "t = {} s: Mach {mach} reached", self.t_s)
-            }
-        }
-    }
-}
 
 /// What a flight needs to know of the vehicle: its length, its segments (for the skins of
 /// the aerothermal model) and its fuel regions.
@@ -349,13 +283,9 @@ impl Flight {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-
-    thread_local! {
-        /// Accepted steps of this thread's latest end-Mach pre-pass (set by `find_end_mach`).
-        pub(crate) static END_SEARCH_STEPS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
-    }
+    use crate::build::END_SEARCH_STEPS;
 
     /// Accepted steps of the end-Mach pre-pass of `flight(text)` on this thread.
     fn end_search_steps(text: &str) -> (Result<Flight, TrajectoryError>, u64) {

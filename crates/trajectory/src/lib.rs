@@ -66,6 +66,7 @@ pub mod config;
 mod csv;
 mod error;
 mod flight;
+mod flight_event;
 mod integrator;
 pub mod measured;
 mod model;
@@ -75,14 +76,13 @@ mod wall_field;
 
 pub use config::{
     AccelTable, AltitudeTable, BoundaryLayerChoice, BurnConfig, DEFAULT_SPEED_OF_SOUND_M_S,
-    DetachedShockChoice, EndConfig, FlightConfig, MaterialChoice, MaterialConfig, ScheduleSegment,
-    SpeedOfSoundModel, StationConfig, SurfaceConfig, ThermalConfig, ThermalMode, TrajectoryConfig,
-    WallConfig,
+    DetachedShockChoice, EndConfig, FlightConfig, MAX_FLIGHT_S, MaterialChoice, MaterialConfig,
+    ScheduleSegment, SpeedOfSoundModel, StationConfig, SurfaceConfig, ThermalConfig, ThermalMode,
+    TrajectoryConfig, WallConfig,
 };
 pub use error::{TrajectoryError, compact};
-pub use flight::{
-    Flight, FlightEvent, FlightEventKind, MAX_FLIGHT_S, SegmentOutline, VehicleOutline,
-};
+pub use flight::{Flight, SegmentOutline, VehicleOutline};
+pub use flight_event::{FlightEvent, FlightEventKind};
 pub use integrator::{ATOL, CHUNK_STEPS, FlightIntegrator, RTOL};
 pub use measured::{
     MeasuredTrajectory, SpeedColumn, TRAJECTORY_MACH_HEADER, TRAJECTORY_SPEED_HEADER,

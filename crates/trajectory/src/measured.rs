@@ -26,10 +26,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::config::{MAX_ACCEL_M_S2, MAX_INITIAL_SPEED_M_S};
+use crate::config::{MAX_ACCEL_M_S2, MAX_FLIGHT_S, MAX_INITIAL_SPEED_M_S};
 use crate::csv::{read_regular_file, read_rows, row_error};
 use crate::error::compact;
-use crate::flight::MAX_FLIGHT_S;
 use crate::integrator::{MERGE_REL, merge_tol};
 use crate::thermal::interval;
 use crate::{TrajectoryError, us76};

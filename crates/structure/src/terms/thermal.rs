@@ -1,10 +1,49 @@
-//! Bending stiffness and thermal softening (docs/model.md §3.5):
+//! Bending stiffness and thermal softening, and the temperature field's shapes ψₛ
+//! ([`TemperatureProfile`]) they read (docs/model.md §3.5):
 //! E(x, t) = E₀(1 + α_E ΔT(x, t)), ΔT = Σₛ wₛ(t)ψₛ(x/l), so
 //! K += ∫E₀Iφᵢ″φⱼ″ + Σₛ wₛ ∫α_E ψₛ E₀I φᵢ″φⱼ″ (one coefficient per temperature shape).
 
 use super::{Coefficients, Factor, Target, TermContext};
-use crate::assembly::TemperatureProfile;
 use crate::vehicle::Vehicle;
+use std::sync::Arc;
+
+/// One shape ψ(x/l) of the temperature field, ΔT(x, t) = Σ_k w_k(t)·ψ_k(x/l) (the flight's
+/// [`trajectory::Flight::thermal_shapes`]); K gets one coefficient matrix per shape.
+#[derive(Clone)]
+pub enum TemperatureProfile {
+    /// Piecewise linear in x/l between knots (held beyond the ends).
+    Shape(trajectory::ThermalShape),
+    /// A smooth function of x/l.
+    Function(Arc<dyn Fn(f64) -> f64 + Send + Sync>),
+}
+
+impl std::fmt::Debug for TemperatureProfile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Shape(shape) => write!(f, "Shape({} knots)", shape.x_over_l.len()),
+            Self::Function(_) => write!(f, "Function"),
+        }
+    }
+}
+
+impl TemperatureProfile {
+    /// ψ at x/l.
+    pub fn delta_t_k(&self, x_over_l: f64) -> f64 {
+        match self {
+            Self::Function(f) => f(x_over_l),
+            Self::Shape(shape) => shape.at(x_over_l),
+        }
+    }
+
+    /// The knots of a piecewise-linear shape (breakpoints of the quadrature); none for a
+    /// function.
+    pub(crate) fn knots(&self) -> &[f64] {
+        match self {
+            Self::Shape(shape) => &shape.x_over_l,
+            Self::Function(_) => &[],
+        }
+    }
+}
 
 /// E₀I at each quadrature point.
 pub(crate) fn bending_rigidity(vehicle: &Vehicle, points: &[f64]) -> Vec<f64> {
