@@ -292,8 +292,7 @@ fn the_rrd_flight_scalars_are_the_mcap_flight_state() {
             },
         }
     };
-    let mut entities: Vec<String> = recorder::FLIGHT_SCALARS
-        .iter()
+    let mut entities: Vec<String> = recorder::flight_scalars()
         .map(|s| s.entity.to_string())
         .collect();
     entities.push(recorder::fuel_entity("ab"));

@@ -2,17 +2,20 @@
 //! `/flight/state`, `/response`, `/flight/temperature`).
 //!
 //! The text is byte for byte what `serde_json::to_vec` writes for the message structs of
-//! [`crate::messages`] (compact, fields in declaration order; numbers, strings and non-finite
-//! floats (`null`) through serde_json's own serialiser, so floats keep its shortest round-trip
-//! form), which the tests below check. What is saved: the `Vec`s and `String`s each message
+//! [`crate::messages`], and for `/flight/state` for a struct of the fields of
+//! [`crate::flight_state::FLIGHT_STATE`] (compact, fields in declaration order; numbers,
+//! strings and non-finite floats (`null`) through serde_json's own serialiser, so floats keep
+//! its shortest round-trip form), which the tests below check. What is saved: the `Vec`s and `String`s each message
 //! would otherwise build, the key-by-key escaping and small writes of the derived serialisers,
 //! and the constant parts, which are formatted once (the x and y of every drawn point, poses,
 //! colours, the temperature stations).
 
+use crate::flight_state::{FLIGHT_STATE, FlightValue};
 use crate::messages::{
-    BEAM_FRAME, Color, FlightStateMsg, ModesMsg, Pose, ResponseMsg, TemperatureMsg,
+    BEAM_FRAME, Color, ModesMsg, Pose, ResponseMsg, TemperatureMsg, TemperatureStats,
 };
 use serde::Serialize;
+use structure::observer::ResponseSample;
 
 /// Appends text that is already JSON.
 #[inline]
@@ -253,48 +256,45 @@ pub(crate) fn modes(out: &mut Vec<u8>, m: &ModesMsg<'_>) {
     out.push(b'}');
 }
 
-/// `/flight/state`: what `serde_json` writes for [`FlightStateMsg`].
-pub(crate) fn flight_state(out: &mut Vec<u8>, m: &FlightStateMsg<'_>) {
+/// `/flight/state`: `t_s`, `index`, then the fields of [`FLIGHT_STATE`] in its order, as
+/// serde_json writes them. `temperature` is the statistics of the sample's T(x); the fuel
+/// values are keyed by `fuel_regions` (`region_<i>` past them).
+pub(crate) fn flight_state(
+    out: &mut Vec<u8>,
+    sample: &ResponseSample<'_>,
+    temperature: &TemperatureStats,
+    fuel_regions: &[String],
+) {
     raw(out, "{\"t_s\":");
-    value(out, &m.t_s);
+    value(out, &sample.t_s);
     raw(out, ",\"index\":");
-    value(out, &m.index);
-    raw(out, ",\"speed_m_s\":");
-    value(out, &m.speed_m_s);
-    raw(out, ",\"accel_m_s2\":");
-    value(out, &m.accel_m_s2);
-    raw(out, ",\"mach\":");
-    value(out, &m.mach);
-    raw(out, ",\"altitude_m\":");
-    value(out, &m.altitude_m);
-    raw(out, ",\"distance_m\":");
-    value(out, &m.distance_m);
-    raw(out, ",\"speed_of_sound_m_s\":");
-    value(out, &m.speed_of_sound_m_s);
-    raw(out, ",\"fuel_kg_m\":{");
-    for (i, v) in m.fuel_kg_m.values.iter().enumerate() {
-        if i > 0 {
-            out.push(b',');
+    value(out, &sample.index);
+    for field in &FLIGHT_STATE {
+        raw(out, ",\"");
+        raw(out, field.key);
+        raw(out, "\":");
+        match field.value {
+            FlightValue::Number(read) | FlightValue::NumberOrNull(read) => {
+                value(out, &read(sample, temperature));
+            }
+            FlightValue::FuelByRegion => {
+                out.push(b'{');
+                for (i, v) in sample.flight.fuel_kg_m.iter().enumerate() {
+                    if i > 0 {
+                        out.push(b',');
+                    }
+                    match fuel_regions.get(i) {
+                        Some(name) => value(out, name),
+                        None => value(out, &format!("region_{i}")),
+                    }
+                    out.push(b':');
+                    value(out, v);
+                }
+                out.push(b'}');
+            }
+            FlightValue::ThermalWeights => f64s(out, &sample.flight.thermal_weights),
         }
-        match m.fuel_kg_m.names.get(i) {
-            Some(name) => value(out, name),
-            None => value(out, &format!("region_{i}")),
-        }
-        out.push(b':');
-        value(out, v);
     }
-    raw(out, "},\"temperature_min_k\":");
-    value(out, &m.temperature_min_k);
-    raw(out, ",\"temperature_mean_k\":");
-    value(out, &m.temperature_mean_k);
-    raw(out, ",\"temperature_max_k\":");
-    value(out, &m.temperature_max_k);
-    raw(out, ",\"thermal_weights\":");
-    f64s(out, m.thermal_weights);
-    raw(out, ",\"thrust_n\":");
-    value(out, &m.thrust_n);
-    raw(out, ",\"dynamic_pressure_pa\":");
-    value(out, &m.dynamic_pressure_pa);
     out.push(b'}');
 }
 
@@ -342,10 +342,51 @@ pub(crate) fn stations(x_m: &[f64]) -> String {
 mod tests {
     use super::*;
     use crate::messages::{
-        KeyValuePair, LineStrip, NamedValues, Point3, SceneEntity, SceneUpdate, TextPrimitive,
+        KeyValuePair, LineStrip, Point3, SceneEntity, SceneUpdate, TextPrimitive,
     };
+    use serde::ser::SerializeMap;
     use structure::modal::{C64, ModeKind};
     use structure::tracking::TrackedMode;
+
+    /// Region name → value, as a JSON object (so Foxglove paths read `fuel_kg_m.a`).
+    struct NamedValues<'a> {
+        names: &'a [String],
+        values: &'a [f64],
+    }
+
+    impl Serialize for NamedValues<'_> {
+        fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            let mut map = serializer.serialize_map(Some(self.values.len()))?;
+            for (i, value) in self.values.iter().enumerate() {
+                match self.names.get(i) {
+                    Some(name) => map.serialize_entry(name, value)?,
+                    None => map.serialize_entry(&format!("region_{i}"), value)?,
+                }
+            }
+            map.end()
+        }
+    }
+
+    /// `/flight/state` spelt out as a serde struct, apart from [`FLIGHT_STATE`]: what
+    /// [`flight_state`] must write.
+    #[derive(Serialize)]
+    struct FlightStateMsg<'a> {
+        t_s: f64,
+        index: u64,
+        speed_m_s: f64,
+        accel_m_s2: f64,
+        mach: f64,
+        altitude_m: f64,
+        distance_m: f64,
+        speed_of_sound_m_s: f64,
+        fuel_kg_m: NamedValues<'a>,
+        temperature_min_k: f64,
+        temperature_mean_k: f64,
+        temperature_max_k: f64,
+        thermal_weights: &'a [f64],
+        thrust_n: f64,
+        dynamic_pressure_pa: Option<f64>,
+    }
 
     /// Awkward floats: signed zeros, subnormals, extremes, non-finite (→ null), long digits.
     const F64S: [f64; 14] = [
@@ -503,6 +544,39 @@ mod tests {
             (2, &F64S[3..5]),
             (3, &F64S[5..8]),
         ] {
+            let flight = trajectory::FlightState {
+                t_s: F64S[(n + 12) % F64S.len()],
+                speed_m_s: F64S[n + 1],
+                accel_m_s2: F64S[n + 2],
+                mach: F64S[n + 3],
+                altitude_m: F64S[n + 4],
+                distance_m: F64S[n + 5],
+                speed_of_sound_m_s: F64S[n + 6],
+                fuel_kg_m: values.to_vec(),
+                thermal_weights: F64S[n..].to_vec(),
+                walls: Vec::new(),
+            };
+            let stats = TemperatureStats {
+                min_k: F64S[n + 7],
+                mean_k: F64S[n + 8],
+                max_k: F64S[n + 9],
+            };
+            let sample = ResponseSample {
+                t_s: F64S[n],
+                index: n as u64 * 1000,
+                flight: &flight,
+                q: &[],
+                q_dot: &[],
+                log_growth: 0.0,
+                growth_rate_1_s: 0.0,
+                worst_case_log_growth: None,
+                temperature_k: &[],
+                loads: structure::terms::LoadScalars {
+                    thrust_n: F64S[n + 10],
+                    dynamic_pressure_pa: (n % 2 == 1).then_some(F64S[n + 1]),
+                    q_over_beta_pa: None,
+                },
+            };
             let state = FlightStateMsg {
                 t_s: F64S[n],
                 index: n as u64 * 1000,
@@ -520,12 +594,12 @@ mod tests {
                 temperature_min_k: F64S[n + 7],
                 temperature_mean_k: F64S[n + 8],
                 temperature_max_k: F64S[n + 9],
-                thermal_weights: values,
+                thermal_weights: &F64S[n..],
                 thrust_n: F64S[n + 10],
                 dynamic_pressure_pa: (n % 2 == 1).then_some(F64S[n + 1]),
             };
             let mut ours = Vec::new();
-            flight_state(&mut ours, &state);
+            flight_state(&mut ours, &sample, &stats, &names);
             assert_eq!(text(ours), serde(&state));
 
             let message = ResponseMsg {

@@ -70,6 +70,7 @@
 
 mod beam;
 mod error;
+mod flight_state;
 mod json;
 mod mcap_header;
 mod mcap_recorder;
@@ -88,6 +89,7 @@ mod writer_thread;
 
 pub use beam::{DRAWN_AMPLITUDE_PER_LENGTH, SHAPE_SPACING_PER_LENGTH};
 pub use error::RecorderError;
+pub use flight_state::{FlightScalar, flight_scalars};
 pub use json::recorded_summary;
 pub use mcap_recorder::McapRecorder;
 pub use mcap_topics::{
@@ -98,8 +100,8 @@ pub use output_file::{OutputError, OutputFault, OutputFile, partial_path};
 pub use rerun_entities::{
     APPLICATION_ID, ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE,
     ENTITY_LOG_GROWTH, ENTITY_Q, ENTITY_Q_DOT, ENTITY_SCENARIO, ENTITY_SUMMARY,
-    ENTITY_TEMPERATURE_PROFILE, ENTITY_WORST_CASE_LOG_GROWTH, FLIGHT_SCALARS, FlightScalar,
-    MODE_SCALARS, TIMELINE, fuel_entity, mode_entity, shape_entity,
+    ENTITY_TEMPERATURE_PROFILE, ENTITY_WORST_CASE_LOG_GROWTH, MODE_SCALARS, TIMELINE, fuel_entity,
+    mode_entity, shape_entity,
 };
 pub use rerun_recorder::RerunRecorder;
 pub use scenario::RecordingOptions;

@@ -9,9 +9,8 @@ use crate::mcap_header::{
 };
 use crate::mcap_topics::{ATTACHMENT_SUMMARY, METADATA_SUMMARY};
 use crate::messages::{
-    DEFLECTION_RGB, FlightStateMsg, LOG_INFO, LOG_WARNING, LogMsg, MODE_RGB, ModesMsg, NamedValues,
-    ResponseMsg, TemperatureMsg, TemperatureStats, Time, WallsMsg, event_is_warning,
-    event_kind_name, write_mode_label,
+    DEFLECTION_RGB, LOG_INFO, LOG_WARNING, LogMsg, MODE_RGB, ModesMsg, ResponseMsg, TemperatureMsg,
+    TemperatureStats, Time, WallsMsg, event_is_warning, event_kind_name, write_mode_label,
 };
 use crate::options::{Decimator, index_to_ns, seconds_to_ns};
 use crate::output_file::OutputFile;
@@ -360,34 +359,13 @@ impl McapRecorder {
             run.beam_keep.keeps(sample.index),
         );
         if keep_response {
-            let flight = sample.flight;
             let stats = TemperatureStats::of(sample.temperature_k).unwrap_or(TemperatureStats {
                 min_k: 0.0,
                 mean_k: 0.0,
                 max_k: 0.0,
             });
             self.write_with(Topic::FlightState, log_ns, |out, run| {
-                let state = FlightStateMsg {
-                    t_s: sample.t_s,
-                    index: sample.index,
-                    speed_m_s: flight.speed_m_s,
-                    accel_m_s2: flight.accel_m_s2,
-                    mach: flight.mach,
-                    altitude_m: flight.altitude_m,
-                    distance_m: flight.distance_m,
-                    speed_of_sound_m_s: flight.speed_of_sound_m_s,
-                    fuel_kg_m: NamedValues {
-                        names: &run.fuel_regions,
-                        values: &flight.fuel_kg_m,
-                    },
-                    temperature_min_k: stats.min_k,
-                    temperature_mean_k: stats.mean_k,
-                    temperature_max_k: stats.max_k,
-                    thermal_weights: &flight.thermal_weights,
-                    thrust_n: sample.loads.thrust_n,
-                    dynamic_pressure_pa: sample.loads.dynamic_pressure_pa,
-                };
-                json::flight_state(out, &state);
+                json::flight_state(out, sample, &stats, &run.fuel_regions);
                 Ok(())
             })?;
             let response = ResponseMsg {

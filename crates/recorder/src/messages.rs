@@ -1,7 +1,7 @@
-//! The JSON messages of the MCAP channels (borrowing from the samples: no copies kept).
+//! The JSON messages of the MCAP channels (borrowing from the samples: no copies kept);
+//! `/flight/state`'s fields are the table of `flight_state.rs`.
 
 use serde::Serialize;
-use serde::ser::SerializeMap;
 use std::fmt::Write as _;
 use structure::observer::EventKind;
 use structure::tracking::TrackedMode;
@@ -32,44 +32,6 @@ impl TemperatureStats {
             max_k,
         })
     }
-}
-
-/// Region name → value, as a JSON object (so Foxglove paths read `fuel_kg_m.a`).
-pub(crate) struct NamedValues<'a> {
-    pub(crate) names: &'a [String],
-    pub(crate) values: &'a [f64],
-}
-
-impl Serialize for NamedValues<'_> {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut map = serializer.serialize_map(Some(self.values.len()))?;
-        for (i, value) in self.values.iter().enumerate() {
-            match self.names.get(i) {
-                Some(name) => map.serialize_entry(name, value)?,
-                None => map.serialize_entry(&format!("region_{i}"), value)?,
-            }
-        }
-        map.end()
-    }
-}
-
-#[derive(Serialize)]
-pub(crate) struct FlightStateMsg<'a> {
-    pub(crate) t_s: f64,
-    pub(crate) index: u64,
-    pub(crate) speed_m_s: f64,
-    pub(crate) accel_m_s2: f64,
-    pub(crate) mach: f64,
-    pub(crate) altitude_m: f64,
-    pub(crate) distance_m: f64,
-    pub(crate) speed_of_sound_m_s: f64,
-    pub(crate) fuel_kg_m: NamedValues<'a>,
-    pub(crate) temperature_min_k: f64,
-    pub(crate) temperature_mean_k: f64,
-    pub(crate) temperature_max_k: f64,
-    pub(crate) thermal_weights: &'a [f64],
-    pub(crate) thrust_n: f64,
-    pub(crate) dynamic_pressure_pa: Option<f64>,
 }
 
 #[derive(Serialize)]

@@ -1,8 +1,5 @@
-//! The names in a Rerun recording: the application id, the timeline and the entity paths,
-//! with the flight state's scalar entities and how each row's value is read.
-
-use crate::messages::TemperatureStats;
-use structure::observer::ResponseSample;
+//! The names in a Rerun recording: the application id, the timeline and the entity paths (the
+//! flight state's scalars are named in `flight_state.rs`, with their record).
 
 /// Application id of every hyperbeam recording.
 pub const APPLICATION_ID: &str = "hyperbeam";
@@ -43,59 +40,6 @@ pub const ENTITY_GROWTH_RATE: &str = "/response/growth_rate_1_s";
 pub const ENTITY_Q: &str = "/response/q";
 /// Entity of q̇ (one series per coordinate).
 pub const ENTITY_Q_DOT: &str = "/response/q_dot";
-
-/// A scalar of the flight state in the `.rrd`: its entity and its value at a response sample
-/// (the temperature statistics of the sample's T(x) given; NaN where a value does not exist).
-pub struct FlightScalar {
-    /// The entity path.
-    pub entity: &'static str,
-    pub(crate) value: fn(&ResponseSample<'_>, Option<&TemperatureStats>) -> f64,
-}
-
-/// The flight state's scalar entities, in the order they are batched: the one list from which
-/// the columns and each row's values come.
-pub const FLIGHT_SCALARS: [FlightScalar; 10] = [
-    FlightScalar {
-        entity: "/flight/speed_m_s",
-        value: |s, _| s.flight.speed_m_s,
-    },
-    FlightScalar {
-        entity: "/flight/accel_m_s2",
-        value: |s, _| s.flight.accel_m_s2,
-    },
-    FlightScalar {
-        entity: "/flight/mach",
-        value: |s, _| s.flight.mach,
-    },
-    FlightScalar {
-        entity: "/flight/altitude_m",
-        value: |s, _| s.flight.altitude_m,
-    },
-    FlightScalar {
-        entity: "/flight/distance_m",
-        value: |s, _| s.flight.distance_m,
-    },
-    FlightScalar {
-        entity: "/flight/temperature_k/min",
-        value: |_, t| t.map_or(f64::NAN, |t| t.min_k),
-    },
-    FlightScalar {
-        entity: "/flight/temperature_k/mean",
-        value: |_, t| t.map_or(f64::NAN, |t| t.mean_k),
-    },
-    FlightScalar {
-        entity: "/flight/temperature_k/max",
-        value: |_, t| t.map_or(f64::NAN, |t| t.max_k),
-    },
-    FlightScalar {
-        entity: "/flight/thrust_n",
-        value: |s, _| s.loads.thrust_n,
-    },
-    FlightScalar {
-        entity: "/flight/dynamic_pressure_pa",
-        value: |s, _| s.loads.dynamic_pressure_pa.unwrap_or(f64::NAN),
-    },
-];
 
 /// Per-mode scalar names: entity `/modes/<mode>/<name>`.
 pub const MODE_SCALARS: [&str; 6] = [

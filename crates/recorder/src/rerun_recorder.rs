@@ -3,6 +3,7 @@
 use crate::RecorderError;
 use crate::RecordingOptions;
 use crate::beam::BeamGrid;
+use crate::flight_state::flight_scalars;
 use crate::messages::{
     AXIS_RGB, DEFLECTION_RGB, TemperatureStats, event_is_warning, event_kind_name, mode_rgb,
     write_mode_label,
@@ -14,8 +15,8 @@ use crate::rerun_blueprint::blueprint;
 use crate::rerun_entities::{
     APPLICATION_ID, ENTITY_AXIS, ENTITY_DEFLECTION, ENTITY_EVENTS, ENTITY_GROWTH_RATE,
     ENTITY_LOG_GROWTH, ENTITY_Q, ENTITY_Q_DOT, ENTITY_SCENARIO, ENTITY_SUMMARY,
-    ENTITY_TEMPERATURE_PROFILE, ENTITY_WALL_PROFILES, ENTITY_WORST_CASE_LOG_GROWTH, FLIGHT_SCALARS,
-    MODE_SCALARS, TIMELINE, fuel_entity, mode_entity, shape_entity, wall_entity,
+    ENTITY_TEMPERATURE_PROFILE, ENTITY_WALL_PROFILES, ENTITY_WORST_CASE_LOG_GROWTH, MODE_SCALARS,
+    TIMELINE, fuel_entity, mode_entity, shape_entity, wall_entity,
 };
 use crate::rrd_file::{RrdFileSink, RrdFileStatus};
 use crate::viewer_sink::{ViewerSink, ViewerStatus};
@@ -411,8 +412,7 @@ impl RerunRecorder {
                 .map_err(err)?;
         }
 
-        let mut flight_columns: Vec<(String, usize)> = FLIGHT_SCALARS
-            .iter()
+        let mut flight_columns: Vec<(String, usize)> = flight_scalars()
             .map(|scalar| (scalar.entity.to_owned(), 1))
             .collect();
         flight_columns.extend(context.fuel_regions.iter().map(|r| (fuel_entity(r), 1)));
@@ -469,13 +469,17 @@ impl RerunRecorder {
         let ns = index_to_ns(sample.index, run.response_rate_hz) as i64;
         if run.response_keep.keeps(sample.index) {
             let f = sample.flight;
-            let stats = TemperatureStats::of(sample.temperature_k);
+            // Without stations the temperatures are gaps.
+            let stats = TemperatureStats::of(sample.temperature_k).unwrap_or(TemperatureStats {
+                min_k: f64::NAN,
+                mean_k: f64::NAN,
+                max_k: f64::NAN,
+            });
             let fuel = (0..run.fuel_count).map(|i| f.fuel_kg_m.get(i).copied().unwrap_or(f64::NAN));
             run.flight.push(
                 ns,
-                FLIGHT_SCALARS
-                    .iter()
-                    .map(|scalar| (scalar.value)(sample, stats.as_ref()))
+                flight_scalars()
+                    .map(|scalar| (scalar.read)(sample, &stats))
                     .chain(fuel),
             );
             let n = run.basis_len;

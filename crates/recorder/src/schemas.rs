@@ -5,6 +5,7 @@
 //! Foxglove recognises them by name and draws `/beam` in its 3D panel and `/events` in its Log
 //! panel.
 
+use crate::flight_state::{FLIGHT_STATE, FlightValue};
 use serde_json::{Map, Value, json};
 
 fn number(description: &str) -> Value {
@@ -102,61 +103,41 @@ fn pose(description: &str) -> Value {
     )
 }
 
-/// `hyperbeam.FlightState` on `/flight/state`.
+/// `hyperbeam.FlightState` on `/flight/state`: `t_s`, `index` and the fields of
+/// [`FLIGHT_STATE`], the fuel as an object of the regions' names.
 pub(crate) fn flight_state(fuel_regions: &[String]) -> Value {
-    let fuel: Vec<(&str, Value)> = fuel_regions
-        .iter()
-        .map(|name| {
-            (
-                name.as_str(),
-                number("Fuel per length of this region (kg/m)"),
-            )
-        })
-        .collect();
+    let mut properties = vec![
+        ("t_s", number("Simulation time (s)")),
+        (
+            "index",
+            integer("Output sample index: t = index / response rate"),
+        ),
+    ];
+    properties.extend(FLIGHT_STATE.iter().map(|field| {
+        let description = field.description;
+        let schema = match field.value {
+            FlightValue::Number(_) => number(description),
+            FlightValue::NumberOrNull(_) => nullable_number(description),
+            FlightValue::FuelByRegion => {
+                let regions = fuel_regions
+                    .iter()
+                    .map(|name| {
+                        (
+                            name.as_str(),
+                            number("Fuel per length of this region (kg/m)"),
+                        )
+                    })
+                    .collect();
+                object(field.key, description, regions)
+            }
+            FlightValue::ThermalWeights => numbers(description),
+        };
+        (field.key, schema)
+    }));
     object(
         "hyperbeam.FlightState",
         "Flight state at one output sample (trajectory::FlightState plus temperature statistics)",
-        vec![
-            ("t_s", number("Simulation time (s)")),
-            (
-                "index",
-                integer("Output sample index: t = index / response rate"),
-            ),
-            ("speed_m_s", number("Speed v (m/s)")),
-            ("accel_m_s2", number("Acceleration dv/dt (m/s^2)")),
-            ("mach", number("Mach number v / a")),
-            ("altitude_m", number("Geometric altitude (m)")),
-            ("distance_m", number("Distance flown (m)")),
-            ("speed_of_sound_m_s", number("Speed of sound a (m/s)")),
-            (
-                "fuel_kg_m",
-                object(
-                    "fuel_kg_m",
-                    "Fuel per length (kg/m) by fuel region name",
-                    fuel,
-                ),
-            ),
-            ("temperature_min_k", number("Minimum of T(x) (K)")),
-            (
-                "temperature_mean_k",
-                number("Mean of T(x) over the stations (K)"),
-            ),
-            ("temperature_max_k", number("Maximum of T(x) (K)")),
-            (
-                "thermal_weights",
-                numbers("Thermal station weights after the lag"),
-            ),
-            (
-                "thrust_n",
-                number("Thrust T = dv/dt times the whole mass (N)"),
-            ),
-            (
-                "dynamic_pressure_pa",
-                nullable_number(
-                    "Dynamic pressure q = rho v^2 / 2 (Pa), rho by US76 at the altitude; null outside 0-86 km",
-                ),
-            ),
-        ],
+        properties,
     )
 }
 

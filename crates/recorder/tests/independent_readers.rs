@@ -149,7 +149,7 @@ fn rerun_cli_verifies_and_lists_the_entities() -> Result<()> {
     ]
     .map(String::from)
     .to_vec();
-    expected.extend(recorder::FLIGHT_SCALARS.map(|s| s.entity.to_string()));
+    expected.extend(recorder::flight_scalars().map(|s| s.entity.to_string()));
     expected.extend(flight.fuel_regions.iter().map(|r| recorder::fuel_entity(r)));
     for mode in 1..=common::MODES {
         expected.extend(recorder::MODE_SCALARS.map(|name| recorder::mode_entity(mode, name)));
@@ -221,7 +221,7 @@ fn rerun_cli_verifies_and_lists_the_entities() -> Result<()> {
     ]
     .map(String::from)
     .to_vec();
-    series.extend(recorder::FLIGHT_SCALARS.map(|s| s.entity.to_string()));
+    series.extend(recorder::flight_scalars().map(|s| s.entity.to_string()));
     series.extend((1..=common::MODES).map(|m| recorder::mode_entity(m, recorder::MODE_SCALARS[0])));
     for entity in &series {
         assert!(
