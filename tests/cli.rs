@@ -1030,6 +1030,75 @@ fn bad_vehicles_exit_2_and_write_nothing() {
 
 /// `hyperbeam run <scenario>` exits 2 with one message naming `{name}.toml` and every needle,
 /// without a panic and without writing into its --out.
+/// Guards against a bad key said in two wordings depending on which crate finds it (the flight's
+/// "expected a finite value", the vehicle's "must be"): a value out of range in `[flight]`
+/// (trajectory), `[analysis]` and the vehicle file (structure), `[analysis.recording]` and
+/// `model.aerodynamics` (scenario) is the one line `FILE: `KEY` = VALUE: expected WHAT`.
+#[test]
+fn a_bad_key_is_said_in_one_wording_whichever_crate_finds_it() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let vehicle = std::fs::read_to_string(common::root().join("assets/vehicles/x51a.toml"))
+        .expect("vehicle")
+        .replace("length_m = 1.5", "length_m = -1.5");
+    let vehicle_path = dir.path().join("short.toml");
+    std::fs::write(&vehicle_path, vehicle).expect("write vehicle");
+    let good = "[vehicle]\nfile = \"@ROOT@/assets/vehicles/x51a.toml\"\n[flight]\naccel_m_s2 = 200.0\nend = { mach = 6.0 }\n[analysis]\nmodes = 6\n";
+    let cases = [
+        (
+            "flight",
+            good.replace("accel_m_s2 = 200.0", "accel_m_s2 = 2e6"),
+            "`flight.accel_m_s2` = 2e6: expected a finite value in [-100000, 100000] m/s²",
+        ),
+        (
+            "analysis",
+            good.replace("modes = 6", "modes = 61"),
+            "`analysis.modes` = 61: expected an integer in 1..=60",
+        ),
+        (
+            "recording",
+            format!("{good}[analysis.recording]\nbeam_points = 1\n"),
+            "`analysis.recording.beam_points` = 1: expected at least 2 (the points of a line)",
+        ),
+        (
+            "aerodynamics",
+            good.replace("accel_m_s2 = 200.0", "accel_m_s2 = 200.0\naltitude_m = 9e4")
+                + "[model]\naerodynamics = \"piston_theory\"\n",
+            "`model.aerodynamics` = \"piston_theory\": expected a flight whose altitude stays in [0, 86000] m",
+        ),
+        (
+            "vehicle",
+            good.replace(
+                "@ROOT@/assets/vehicles/x51a.toml",
+                &vehicle_path.display().to_string(),
+            ),
+            "`segment[1].length_m` = -1.5: expected a finite number > 0, from 1e-6 to 10000 m",
+        ),
+    ];
+    for (name, body, said) in cases {
+        let path = common::scenario_file(dir.path(), name, &body);
+        let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+            .args(["run", path.to_str().expect("path"), "--out"])
+            .arg(dir.path().join(format!("out-{name}")))
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        let line = err.trim_end();
+        assert!(line.lines().count() == 1, "{name}: one line: {err}");
+        // The vehicle file's error is named after the scenario's `vehicle.file` key, then the
+        // vehicle file itself.
+        let file = if name == "vehicle" {
+            vehicle_path.display().to_string()
+        } else {
+            path.display().to_string()
+        };
+        assert!(
+            line.contains(&format!("{file}: {said}")),
+            "{name}: `{file}: {said}` not in {line}"
+        );
+    }
+}
+
 fn check_rejected(dir: &std::path::Path, name: &str, path: &std::path::Path, needles: &[&str]) {
     let out_dir = dir.join(format!("out-{name}"));
     let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))

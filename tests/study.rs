@@ -883,7 +883,7 @@ fn bad_studies_exit_2_naming_the_key_and_write_nothing() {
         (grid("analysis.modes", "[6.5]"), "parameter analysis.modes = 6.5: the key holds an integer"),
         (grid("analysis.integrator", "[1.0]"), "parameter analysis.integrator: the key holds text: give its values by name"),
         (grid("flight.accel_m_s2", "[200.0, -5.0]"), "case 1 (flight.accel_m_s2 = -5): "),
-        (grid("vehicle.segment[2].section.wall_m", "[0.5]"), "x51a.toml: `segment[2].section.wall_m` = 0.5: must be in [8e-7, 0.4] m"),
+        (grid("vehicle.segment[2].section.wall_m", "[0.5]"), "x51a.toml: `segment[2].section.wall_m` = 0.5: expected a thickness in [8e-7, 0.4] m"),
         (grid("flight.accel_m_s2", "[]"), "parameter flight.accel_m_s2: values is empty"),
         (
             "[sampling]\nmethod = \"random\"\nsamples = 1000000000\n[[parameter]]\nkey = \"flight.accel_m_s2\"\ndistribution = { uniform = [1.0, 2.0] }\n".into(),

@@ -71,7 +71,7 @@ def test_bad_scenarios_raise_the_cli_message(tmp_path):
     good = hb.Scenario.load(ROOT / "scenarios/x51a-boost-ma6.toml")
     with pytest.raises(hb.ScenarioError, match="no such key"):
         good.with_values({"flight.nope": 1.0})
-    with pytest.raises(hb.ScenarioError, match=r"segment\[2\]\.section\.wall_m. = 0.5: must be in"):
+    with pytest.raises(hb.ScenarioError, match=r"segment\[2\]\.section\.wall_m. = 0.5: expected a thickness in"):
         good.with_values({"vehicle.segment[2].section.wall_m": 0.5})
     with pytest.raises(hb.ScenarioError, match="must be a number in"):
         hb.modes(good, mach=-1.0)

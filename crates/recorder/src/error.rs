@@ -6,14 +6,14 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum RecorderError {
     /// A sampling option is not a positive finite number (or a count is zero).
-    #[error("recorder option `{name}` = {} is invalid: {reason}", trajectory::compact(*value))]
+    #[error("recorder option `{name}` = {}: expected {expected}", trajectory::compact(*value))]
     InvalidOption {
         /// Option name, as in [`crate::RecordingOptions`].
         name: &'static str,
         /// The value given.
         value: f64,
-        /// Why it is rejected.
-        reason: &'static str,
+        /// What the option allows, said after "expected".
+        expected: &'static str,
     },
     /// Creating, writing or closing a file failed.
     #[error("I/O error on {path}: {source}")]
@@ -133,7 +133,7 @@ impl From<scenario::InvalidRecordingOption> for RecorderError {
         Self::InvalidOption {
             name: e.name,
             value: e.value,
-            reason: e.reason,
+            expected: e.expected,
         }
     }
 }

@@ -191,7 +191,7 @@ impl McapRecorder {
                 return Err(RecorderError::InvalidOption {
                     name,
                     value,
-                    reason: "must be positive and finite",
+                    expected: "a positive finite number",
                 });
             }
         }

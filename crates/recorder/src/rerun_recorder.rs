@@ -426,7 +426,7 @@ impl RerunRecorder {
                 return Err(RecorderError::InvalidOption {
                     name,
                     value,
-                    reason: "must be positive and finite",
+                    expected: "a positive finite number",
                 });
             }
         }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 use structure::StructureError;
-use trajectory::TrajectoryError;
+use trajectory::{InputError, TrajectoryError};
 
 /// A scenario that cannot be read, parsed or validated. Every message starts with the file.
 #[derive(Debug, thiserror::Error)]
@@ -25,14 +25,11 @@ pub enum ScenarioError {
         /// The path.
         file: PathBuf,
     },
-    /// TOML syntax error, unknown key or wrong type (the message carries line and column).
-    #[error("{}: {message}", file.display())]
-    Parse {
-        /// The scenario file.
-        file: PathBuf,
-        /// What the parser said.
-        message: String,
-    },
+    /// The scenario does not parse (TOML syntax, unknown key, wrong type; the message carries
+    /// line and column), or an `[analysis.recording]` option or `model.aerodynamics` is out of
+    /// its range.
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// `[vehicle]` names neither a file nor an inline vehicle, or both.
     #[error(
         "{}: `vehicle`: expected exactly one of `file = \"...\"` or a `[vehicle.inline]` table",
@@ -51,20 +48,6 @@ pub enum ScenarioError {
         vehicle: String,
         /// What is wrong with it (it names the vehicle file).
         cause: Box<StructureError>,
-    },
-    /// An `[analysis.recording]` option out of its range.
-    #[error(
-        "{}: `analysis.recording.{}` = {}: {}",
-        file.display(),
-        option.name,
-        option.value,
-        option.reason
-    )]
-    Recording {
-        /// The scenario file.
-        file: PathBuf,
-        /// The option and its range.
-        option: crate::InvalidRecordingOption,
     },
     /// A bad value of the structure's sections (`[vehicle.inline]`, `[analysis]`).
     #[error(transparent)]

@@ -6,6 +6,7 @@
 use crate::{Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
 use toml::Value;
+use trajectory::InputError;
 
 /// One step of a key path.
 #[derive(Clone, Debug, PartialEq)]
@@ -76,15 +77,15 @@ impl BaseScenario {
     /// The base of a loaded scenario (its vehicle file, if it names one, is read again).
     pub fn new(scenario: Scenario) -> Result<Self, ScenarioError> {
         let path = &scenario.path.clone();
-        let text_doc: Value = toml::from_str(&scenario.text).map_err(|e| ScenarioError::Parse {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let text_doc: Value =
+            toml::from_str(&scenario.text).map_err(|e| InputError::parse(path, e))?;
         // The parsed file serialised again: every key with its default (cannot fail for the
         // scenario's own types; said as a parse error of the file if it ever does).
-        let full = Value::try_from(&scenario.file).map_err(|e| ScenarioError::Parse {
-            file: path.to_path_buf(),
-            message: format!("the parsed scenario does not serialise back to TOML: {e}"),
+        let full = Value::try_from(&scenario.file).map_err(|e| {
+            InputError::parse(
+                path,
+                format!("the parsed scenario does not serialise back to TOML: {e}"),
+            )
         })?;
         let vehicle = match &scenario.file.vehicle.file {
             Some(file) => {
@@ -95,16 +96,15 @@ impl BaseScenario {
                         cause,
                     }
                 })?;
-                let parse = |e: toml::de::Error| ScenarioError::Parse {
-                    file: vehicle_path.clone(),
-                    message: e.to_string(),
-                };
+                let parse = |e: toml::de::Error| InputError::parse(&vehicle_path, e);
                 let text_doc: Value = toml::from_str(&text).map_err(parse)?;
                 let config: structure::vehicle::VehicleConfig =
                     toml::from_str(&text).map_err(parse)?;
-                let full = Value::try_from(&config).map_err(|e| ScenarioError::Parse {
-                    file: vehicle_path.clone(),
-                    message: format!("the parsed vehicle does not serialise back to TOML: {e}"),
+                let full = Value::try_from(&config).map_err(|e| {
+                    InputError::parse(
+                        &vehicle_path,
+                        format!("the parsed vehicle does not serialise back to TOML: {e}"),
+                    )
                 })?;
                 Some(VehicleDocument {
                     path: vehicle_path,
@@ -148,9 +148,12 @@ impl BaseScenario {
         if let Some(Value::Table(table)) = trajectory {
             inline_file(table, base)?;
         }
-        toml::to_string(&doc).map_err(|e| ScenarioError::Parse {
-            file: self.path.clone(),
-            message: format!("cannot write the self-contained scenario: {e}"),
+        toml::to_string(&doc).map_err(|e| {
+            InputError::parse(
+                &self.path,
+                format!("cannot write the self-contained scenario: {e}"),
+            )
+            .into()
         })
     }
 

@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use structure::simulation::AnalysisConfig;
 use structure::vehicle::VehicleConfig;
-use structure::{ModelConfig, StructuralModel, StructureError, TemperatureProfile, Vehicle};
-use trajectory::{Flight, FlightConfig};
+use structure::{ModelConfig, StructuralModel, TemperatureProfile, Vehicle};
+use trajectory::{Flight, FlightConfig, InputError};
 
 /// `[vehicle]`: a file, or the vehicle written inline.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -88,10 +88,7 @@ impl Scenario {
     /// Parse and validate scenario `text` as if read from `path` (relative paths inside it are
     /// resolved against `path`'s directory).
     pub fn from_text(text: String, path: &Path) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let file: ScenarioFile = toml::from_str(&text).map_err(|e| InputError::parse(path, e))?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let vehicle = match (&file.vehicle.file, &file.vehicle.inline) {
             (Some(f), None) => {
@@ -110,14 +107,15 @@ impl Scenario {
         };
         file.analysis.validate(path)?;
         let recording = toml::from_str::<recording::RecordingOnly>(&text)
-            .map_err(|e| ScenarioError::Parse {
-                file: path.to_path_buf(),
-                message: e.to_string(),
-            })?
+            .map_err(|e| InputError::parse(path, e))?
             .options();
-        recording.validate().map_err(|e| ScenarioError::Recording {
-            file: path.to_path_buf(),
-            option: e,
+        recording.validate().map_err(|e| {
+            InputError::invalid(
+                path,
+                format!("analysis.recording.{}", e.name),
+                e.value,
+                e.expected,
+            )
         })?;
         let flight = Flight::new(&file.flight, &vehicle.outline(), &base, path)?;
         check_aerodynamics(&file, &flight, path)?;
@@ -167,14 +165,14 @@ fn check_aerodynamics(
     if lo >= MIN_ALTITUDE_M && hi <= MAX_ALTITUDE_M {
         return Ok(());
     }
-    Err(StructureError::Invalid {
-        file: path.to_path_buf(),
-        key: "model.aerodynamics".into(),
-        value: "\"piston_theory\"".into(),
-        expected: format!(
+    Err(InputError::invalid(
+        path,
+        "model.aerodynamics",
+        "\"piston_theory\"",
+        format!(
             "a flight whose altitude stays in [{MIN_ALTITUDE_M}, {MAX_ALTITUDE_M}] m, the US76 range piston theory takes its density from (this flight spans [{lo}, {hi}] m)"
         ),
-    }
+    )
     .into())
 }
 

@@ -12,8 +12,8 @@ pub struct InvalidRecordingOption {
     pub name: &'static str,
     /// The value given.
     pub value: f64,
-    /// Why it is rejected.
-    pub reason: &'static str,
+    /// What the option allows, said after "expected".
+    pub expected: &'static str,
 }
 
 /// How densely the recorders sample the flight loop.
@@ -77,7 +77,7 @@ impl RecordingOptions {
                 return Err(InvalidRecordingOption {
                     name,
                     value,
-                    reason: "must be positive and finite",
+                    expected: "a positive finite number",
                 });
             }
         }
@@ -85,14 +85,14 @@ impl RecordingOptions {
             return Err(InvalidRecordingOption {
                 name: "beam_points",
                 value: self.beam_points as f64,
-                reason: "a line needs at least 2 points",
+                expected: "at least 2 (the points of a line)",
             });
         }
         if self.batch_rows == 0 {
             return Err(InvalidRecordingOption {
                 name: "batch_rows",
                 value: 0.0,
-                reason: "must be at least 1",
+                expected: "at least 1",
             });
         }
         Ok(())

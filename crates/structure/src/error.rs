@@ -1,6 +1,7 @@
 //! Errors of the structure crate.
 
 use std::path::PathBuf;
+use trajectory::InputError;
 
 /// Error an observer of the flight loop returns; the loop stops and reports it.
 pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
@@ -17,26 +18,10 @@ pub enum StructureError {
         #[source]
         cause: std::io::Error,
     },
-    /// TOML syntax error, unknown key or wrong type (the message carries line:column).
-    #[error("{}: {message}", file.display())]
-    Parse {
-        /// The file.
-        file: PathBuf,
-        /// What the parser said, with line and column.
-        message: String,
-    },
-    /// A value outside its physical range.
-    #[error("{}: `{key}` = {value}: {expected}", file.display())]
-    Invalid {
-        /// The file.
-        file: PathBuf,
-        /// Key path, e.g. `segment[1].section.wall_m`.
-        key: String,
-        /// The offending value as written.
-        value: String,
-        /// The allowed range.
-        expected: String,
-    },
+    /// The vehicle file or the `[analysis]` table does not parse (TOML syntax, unknown key,
+    /// wrong type), or a value is outside its physical range.
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// A flight state the model cannot represent (e.g. a temperature that makes E ≤ 0).
     #[error("at t = {} s: {message}", trajectory::compact(*t_s))]
     State {
@@ -137,7 +122,7 @@ impl StructureError {
             Self::State { .. } => "model_state",
             Self::Flight { .. } => "flight",
             Self::Observer { .. } => "observer",
-            Self::Io { .. } | Self::Parse { .. } | Self::Invalid { .. } => "input",
+            Self::Io { .. } | Self::Input(_) => "input",
         }
     }
 
@@ -148,7 +133,7 @@ impl StructureError {
             | Self::State { t_s, .. }
             | Self::Flight { t_s, .. }
             | Self::Observer { t_s, .. } => Some(*t_s),
-            Self::Io { .. } | Self::Parse { .. } | Self::Invalid { .. } => None,
+            Self::Io { .. } | Self::Input(_) => None,
         }
     }
 
@@ -158,23 +143,6 @@ impl StructureError {
             t_s,
             kind,
             message: message.into(),
-        }
-    }
-
-    pub(crate) fn invalid(
-        file: &std::path::Path,
-        key: impl Into<String>,
-        value: impl std::fmt::Display,
-        expected: impl Into<String>,
-    ) -> Self {
-        Self::Invalid {
-            file: file.to_path_buf(),
-            key: key.into(),
-            value: {
-                let text = value.to_string();
-                text.parse::<f64>().map_or(text, trajectory::compact)
-            },
-            expected: expected.into(),
         }
     }
 }

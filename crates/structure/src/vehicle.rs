@@ -8,6 +8,7 @@
 use crate::error::StructureError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use trajectory::InputError;
 
 /// A vehicle file as written.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -304,12 +305,7 @@ fn check_range(
         Some(min) => format!("> 0, from {} to {} {unit}", bound(min), bound(max)),
         None => format!("> 0, at most {} {unit}", bound(max)),
     };
-    Err(StructureError::invalid(
-        file,
-        key,
-        value,
-        format!("must be a finite number {range}"),
-    ))
+    Err(InputError::invalid(file, key, value, format!("a finite number {range}")).into())
 }
 
 fn check_length(file: &Path, key: &str, value: f64) -> Result<(), StructureError> {
@@ -320,18 +316,19 @@ fn check_length(file: &Path, key: &str, value: f64) -> Result<(), StructureError
 fn check_wall(file: &Path, key: &str, wall: f64, smallest_side: f64) -> Result<(), StructureError> {
     let (min, max) = (MIN_WALL_FRACTION * smallest_side, 0.5 * smallest_side);
     if !(wall.is_finite() && wall >= min && wall <= max) {
-        return Err(StructureError::invalid(
+        return Err(InputError::invalid(
             file,
             key,
             wall,
             format!(
-                "must be in [{}, {}] m: at least {} of and at most half the smallest outer \
+                "a thickness in [{}, {}] m: at least {} of and at most half the smallest outer \
                  dimension",
                 bound(min),
                 bound(max),
                 bound(MIN_WALL_FRACTION)
             ),
-        ));
+        )
+        .into());
     }
     Ok(())
 }
@@ -355,12 +352,13 @@ fn check_material(file: &Path, key: &str, m: &MaterialConfig) -> Result<(), Stru
     )?;
     let alpha = m.thermoelastic_coefficient_1_k;
     if !alpha.is_finite() || alpha.abs() >= 1e-2 {
-        return Err(StructureError::invalid(
+        return Err(InputError::invalid(
             file,
             format!("{key}.thermoelastic_coefficient_1_k"),
             alpha,
-            "must be a finite number in (-0.01, 0.01) 1/K",
-        ));
+            "a finite number in (-0.01, 0.01) 1/K",
+        )
+        .into());
     }
     Ok(())
 }
@@ -386,10 +384,8 @@ impl Vehicle {
 
     /// Parse and validate TOML text; `source` names it in messages.
     pub fn from_toml_str(text: &str, source: &Path) -> Result<Self, StructureError> {
-        let config: VehicleConfig = toml::from_str(text).map_err(|e| StructureError::Parse {
-            file: source.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let config: VehicleConfig =
+            toml::from_str(text).map_err(|e| InputError::parse(source, e))?;
         Self::from_config(&config, source)
     }
 
@@ -398,12 +394,9 @@ impl Vehicle {
         let file = source;
         check_material(file, "material", &config.material)?;
         if config.segment.is_empty() {
-            return Err(StructureError::invalid(
-                file,
-                "segment",
-                "[]",
-                "at least one [[segment]]",
-            ));
+            return Err(
+                InputError::invalid(file, "segment", "[]", "at least one [[segment]]").into(),
+            );
         }
         // First pass: explicit geometries; blends resolved after.
         let mut geometries: Vec<Option<Geometry>> = Vec::new();
@@ -414,12 +407,13 @@ impl Vehicle {
                 check_material(file, &format!("{key}.material"), m)?;
             }
             if config.segment[..k].iter().any(|s| s.name == seg.name) {
-                return Err(StructureError::invalid(
+                return Err(InputError::invalid(
                     file,
                     format!("{key}.name"),
                     format!("{:?}", seg.name),
-                    "segment names must be unique",
-                ));
+                    "a name not used by another segment",
+                )
+                .into());
             }
             geometries.push(section_geometry(
                 file,
@@ -588,12 +582,13 @@ fn place_segments(
                 let (Some(before), Some(after)) =
                     (neighbour(k.checked_sub(1)), neighbour(Some(k + 1)))
                 else {
-                    return Err(StructureError::invalid(
+                    return Err(InputError::invalid(
                         file,
                         format!("{key}.shape"),
                         "\"blend\"",
-                        "a blend needs a non-blend segment on both sides",
-                    ));
+                        "a non-blend segment on both sides of a blend",
+                    )
+                    .into());
                 };
                 let prev_len = config.segment[k - 1].length_m;
                 let next_len = config.segment[k + 1].length_m;
@@ -636,35 +631,38 @@ fn fuel_regions(
             "kg/m",
         )?;
         if config.fuel[..k].iter().any(|f| f.name == fuel.name) {
-            return Err(StructureError::invalid(
+            return Err(InputError::invalid(
                 file,
                 format!("{key}.name"),
                 format!("{:?}", fuel.name),
-                "fuel region names must be unique",
-            ));
+                "a name not used by another fuel region",
+            )
+            .into());
         }
         let mut indices = Vec::new();
         for (s, name) in fuel.segments.iter().enumerate() {
             let Some(index) = segments.iter().position(|seg| &seg.name == name) else {
                 let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
-                return Err(StructureError::invalid(
+                return Err(InputError::invalid(
                     file,
                     format!("{key}.segments[{s}]"),
                     format!("{name:?}"),
                     format!("one of the segment names {names:?}"),
-                ));
+                )
+                .into());
             };
             if !indices.contains(&index) {
                 indices.push(index);
             }
         }
         if indices.is_empty() {
-            return Err(StructureError::invalid(
+            return Err(InputError::invalid(
                 file,
                 format!("{key}.segments"),
                 "[]",
                 "at least one segment name",
-            ));
+            )
+            .into());
         }
         fuel_regions.push(FuelRegion {
             name: fuel.name.clone(),
@@ -722,7 +720,7 @@ mod tests {
                 .expect_err(to)
                 .to_string();
             assert!(err.contains("v.toml") && err.contains(key), "{err}");
-            assert!(err.contains("must"), "{err}");
+            assert!(err.contains(": expected "), "{err}");
         }
         let unknown = good.replacen("wall_m = 0.05", "wall_m = 0.05\nthickness = 1", 1);
         let err = Vehicle::from_toml_str(&unknown, Path::new("v.toml"))

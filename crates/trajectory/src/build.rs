@@ -17,7 +17,7 @@ use crate::integrator::{FlightIntegrator, hermite};
 use crate::measured::{MeasuredTrajectory, SpeedColumn};
 use crate::model::{AccelProfile, AltitudeProfile, Model, RegionBurn, SoundModel};
 use crate::thermal::ThermalStation;
-use crate::{TrajectoryError, us76};
+use crate::{InputError, TrajectoryError, us76};
 
 /// Validation context: the scenario file for error messages.
 pub(crate) struct Check<'a> {
@@ -31,12 +31,7 @@ impl Check<'_> {
         value: impl fmt::Display,
         expected: impl Into<String>,
     ) -> TrajectoryError {
-        TrajectoryError::InvalidValue {
-            file: self.source.to_path_buf(),
-            key: key.into(),
-            value: crate::error::compact_text(value),
-            expected: expected.into(),
-        }
+        InputError::invalid(self.source, key, value, expected).into()
     }
 
     pub(crate) fn finite(&self, key: &str, v: f64) -> Result<f64, TrajectoryError> {

@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-use crate::TrajectoryError;
+use crate::{InputError, TrajectoryError};
 
 /// `initial_speed_m_s` when not given (m/s): the flight starts at rest.
 pub const DEFAULT_INITIAL_SPEED_M_S: f64 = 0.0;
@@ -348,9 +348,8 @@ impl FlightConfig {
         }
         toml::from_str::<Document>(text)
             .map(|doc| doc.flight)
-            .map_err(|e| TrajectoryError::Parse {
-                file: source.to_path_buf(),
-                message: e.to_string(),
+            .map_err(|e| {
+                InputError::parse(source, format!("cannot read the [flight] table: {e}")).into()
             })
     }
 }

@@ -1,6 +1,7 @@
-//! The crate's one error type.
+//! The crate's one error type, [`TrajectoryError`]; [`InputError`], the input errors that every
+//! crate's error type wraps; [`compact`], how the messages write numbers.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A number as a message shows it: at most 12 significant digits (`0.206`, not
 /// `0.20600000000000002`), and in e-notation outside [1e-4, 1e6) (`1e300`, not 301 digits).
@@ -30,10 +31,61 @@ pub fn compact(value: f64) -> String {
     }
 }
 
-/// `value` as text, compact ([`compact`]) when it is a number.
-pub(crate) fn compact_text(value: impl std::fmt::Display) -> String {
-    let text = value.to_string();
-    text.parse::<f64>().map_or(text, compact)
+/// A file that does not parse, or one of its keys holding a value out of range: the input errors
+/// of every file the crates read (a scenario, its `[flight]` table, a vehicle file), written once
+/// here, in the lowest crate, and wrapped by each crate's error type
+/// (`TrajectoryError::Input`, `structure::StructureError::Input`, `scenario::ScenarioError::Input`)
+/// so that the same failure is said in the same words whichever crate finds it.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum InputError {
+    /// The file does not deserialize: TOML syntax, an unknown key, a wrong type, a missing key
+    /// (the parser's message names the key, the line and the column).
+    #[error("{}: {message}", file.display())]
+    Parse {
+        /// The file.
+        file: PathBuf,
+        /// What the parser said.
+        message: String,
+    },
+    /// A key's value out of its range or inconsistent with another key.
+    #[error("{}: `{key}` = {value}: expected {expected}", file.display())]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// The key path, e.g. `flight.schedule[2].until_s`, `segment[1].section.wall_m`.
+        key: String,
+        /// The value found, as written (a number compactly, [`compact`]).
+        value: String,
+        /// What the key allows, said after "expected": `a finite value in [1, 10000] m/s`.
+        expected: String,
+    },
+}
+
+impl InputError {
+    /// `file` does not parse; `message` is the parser's.
+    pub fn parse(file: &Path, message: impl std::fmt::Display) -> Self {
+        Self::Parse {
+            file: file.to_path_buf(),
+            message: message.to_string(),
+        }
+    }
+
+    /// `key` of `file` holds `value` (written compactly when it is a number), and `expected`
+    /// says what it allows.
+    pub fn invalid(
+        file: &Path,
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        expected: impl Into<String>,
+    ) -> Self {
+        let text = value.to_string();
+        Self::Invalid {
+            file: file.to_path_buf(),
+            key: key.into(),
+            value: text.parse::<f64>().map_or(text, compact),
+            expected: expected.into(),
+        }
+    }
 }
 
 /// Everything that can go wrong while reading, validating or integrating a flight.
@@ -42,26 +94,10 @@ pub(crate) fn compact_text(value: impl std::fmt::Display) -> String {
 /// the offending value and what was expected, so the message alone locates the problem.
 #[derive(thiserror::Error, Debug)]
 pub enum TrajectoryError {
-    /// The `[flight]` table does not deserialize (unknown key, wrong type, missing key).
-    #[error("{}: cannot read the [flight] table: {message}", file.display())]
-    Parse {
-        /// The scenario file.
-        file: PathBuf,
-        /// The deserializer's message (names the key and the line).
-        message: String,
-    },
-    /// A scenario value is out of range or inconsistent with another one.
-    #[error("{}: `{key}` = {value}: expected {expected}", file.display())]
-    InvalidValue {
-        /// The scenario file.
-        file: PathBuf,
-        /// The key path, e.g. `flight.schedule[2].until_s`.
-        key: String,
-        /// The value found, as written.
-        value: String,
-        /// What the key allows.
-        expected: String,
-    },
+    /// The `[flight]` table does not deserialize, or one of its values is out of range or
+    /// inconsistent with another one.
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// A CSV table named by the scenario (a thermal table, a trajectory) cannot be read.
     #[error("{}: cannot read the table `{}` named by `{key}`: {cause}", scenario.display(), file.display())]
     TableRead {

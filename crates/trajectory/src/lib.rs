@@ -79,7 +79,7 @@ pub use config::{
     SpeedOfSoundModel, StationConfig, SurfaceConfig, ThermalConfig, ThermalMode, TrajectoryConfig,
     WallConfig,
 };
-pub use error::{TrajectoryError, compact};
+pub use error::{InputError, TrajectoryError, compact};
 pub use flight::{
     Flight, FlightEvent, FlightEventKind, MAX_FLIGHT_S, SegmentOutline, VehicleOutline,
 };

@@ -2,6 +2,7 @@
 
 use crate::error::StructureError;
 use serde::{Deserialize, Serialize};
+use trajectory::InputError;
 
 /// Which time integrator.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -117,40 +118,31 @@ impl AnalysisConfig {
     /// Range checks; `file` names the scenario in messages.
     pub fn validate(&self, file: &std::path::Path) -> Result<(), StructureError> {
         let bad = |key: &str, value: String, expected: &str| {
-            Err(StructureError::invalid(
-                file,
-                format!("analysis.{key}"),
-                value,
-                expected,
-            ))
+            Err(InputError::invalid(file, format!("analysis.{key}"), value, expected).into())
         };
         if !(1..=MAX_MODES).contains(&self.modes) {
-            return bad(
-                "modes",
-                self.modes.to_string(),
-                "must be an integer in 1..=60",
-            );
+            return bad("modes", self.modes.to_string(), "an integer in 1..=60");
         }
         for (key, value) in [
             ("tracking_rate_hz", self.tracking_rate_hz),
             ("response_rate_hz", self.response_rate_hz),
         ] {
             if !(value.is_finite() && (1.0..=1e6).contains(&value)) {
-                return bad(key, value.to_string(), "must be in [1, 1e6] Hz");
+                return bad(key, value.to_string(), "a finite rate in [1, 1e6] Hz");
             }
         }
         if !(self.onset_threshold.is_finite() && self.onset_threshold > 1.0) {
             return bad(
                 "onset_threshold",
                 self.onset_threshold.to_string(),
-                "must be a finite number > 1",
+                "a finite number > 1",
             );
         }
         if !(self.initial_amplitude.is_finite() && self.initial_amplitude > 0.0) {
             return bad(
                 "initial_amplitude",
                 self.initial_amplitude.to_string(),
-                "must be a finite number > 0",
+                "a finite number > 0",
             );
         }
         for (key, value) in [
@@ -159,14 +151,14 @@ impl AnalysisConfig {
             ("reference_atol", self.reference_atol),
         ] {
             if !(value.is_finite() && value > 0.0 && value < 1.0) {
-                return bad(key, value.to_string(), "must be in (0, 1)");
+                return bad(key, value.to_string(), "a number in (0, 1)");
             }
         }
         if !(self.growth_window_periods.is_finite() && self.growth_window_periods > 0.0) {
             return bad(
                 "growth_window_periods",
                 self.growth_window_periods.to_string(),
-                "must be > 0",
+                "a finite number > 0",
             );
         }
         Ok(())
