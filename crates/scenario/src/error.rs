@@ -4,7 +4,8 @@ use std::path::PathBuf;
 use structure::StructureError;
 use trajectory::{InputError, TrajectoryError};
 
-/// A scenario that cannot be read, parsed or validated. Every message starts with the file.
+/// A scenario that cannot be read, parsed or validated (every such message starts with the
+/// file), or a frozen state out of its ranges (named by the option or keyword).
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file cannot be read.
@@ -55,4 +56,14 @@ pub enum ScenarioError {
     /// A bad `[flight]` section or thermal table.
     #[error(transparent)]
     Flight(#[from] TrajectoryError),
+    /// A frozen state (`hyperbeam modes` and `sweep`, Python's `modes()` and `matrices()`) with a
+    /// value out of its range, or a thermal Mach its scenario cannot give weights at; the message
+    /// spells the keys as `spelling` says.
+    #[error("{}", problem.message(*spelling))]
+    FrozenState {
+        /// What is wrong.
+        problem: crate::FrozenProblem,
+        /// How the message spells the keys: the command line's options or Python's keywords.
+        spelling: crate::Spelling,
+    },
 }

@@ -14,10 +14,10 @@
 //!   aerothermal scenario (whose temperatures are integrated along the flight) has no weights
 //!   at a Mach alone.
 //!
-//! A bad state is a [`FrozenStateError`]: the key, spelt as the caller's users write it
-//! ([`Spelling`]: `--speed-m-s` or `speed_m_s`), the value and the allowed range.
+//! A bad state is a [`ScenarioError::FrozenState`]: the key, spelt as the caller's users write
+//! it ([`Spelling`]: `--speed-m-s` or `speed_m_s`), the value and the allowed range.
 
-use crate::Scenario;
+use crate::{Scenario, ScenarioError};
 use std::path::PathBuf;
 use structure::vehicle::MAX_FUEL_KG_M;
 use structure::{LoadState, StructuralModel};
@@ -103,7 +103,7 @@ impl FrozenKey {
 
     /// `value` when it is finite and in [`range`](Self::range), else the error naming the key
     /// (spelt by `spelling`) and the range.
-    pub fn check(self, value: f64, spelling: Spelling) -> Result<f64, FrozenStateError> {
+    pub fn check(self, value: f64, spelling: Spelling) -> Result<f64, ScenarioError> {
         let [lo, hi] = self.range();
         if value.is_finite() && value >= lo && value <= hi {
             Ok(value)
@@ -120,17 +120,6 @@ pub enum Spelling {
     CliOption,
     /// `speed_m_s`: Python's `modes()` and `matrices()`.
     Keyword,
-}
-
-/// A frozen state's value out of its range, or a thermal Mach its scenario cannot give weights
-/// at; the message spells the keys as [`spelling`](Self::spelling) says.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{}", problem.message(*spelling))]
-pub struct FrozenStateError {
-    /// What is wrong.
-    pub problem: FrozenProblem,
-    /// How the message spells the keys.
-    pub spelling: Spelling,
 }
 
 /// What is wrong with a frozen state.
@@ -162,8 +151,8 @@ pub enum FrozenProblem {
 
 impl FrozenProblem {
     /// The error, its keys spelt by `spelling`.
-    fn spelt(self, spelling: Spelling) -> FrozenStateError {
-        FrozenStateError {
+    fn spelt(self, spelling: Spelling) -> ScenarioError {
+        ScenarioError::FrozenState {
             problem: self,
             spelling,
         }
@@ -269,7 +258,7 @@ pub struct FrozenState {
 impl FrozenState {
     /// `input` checked, value by value (the speed of sound, Mach or speed, fuel, the thermal
     /// Mach, v̇, the altitude); the first bad one is the error, its key spelt by `spelling`.
-    pub fn new(input: &FrozenStateInput, spelling: Spelling) -> Result<Self, FrozenStateError> {
+    pub fn new(input: &FrozenStateInput, spelling: Spelling) -> Result<Self, ScenarioError> {
         let check = |key: FrozenKey, value: f64| key.check(value, spelling);
         let check_given =
             |key: FrozenKey, value: Option<f64>| value.map(|v| check(key, v)).transpose();
@@ -308,7 +297,7 @@ impl FrozenState {
         &self,
         model: &StructuralModel,
         scenario: Option<&Scenario>,
-    ) -> Result<LoadState, FrozenStateError> {
+    ) -> Result<LoadState, ScenarioError> {
         let vehicle = model.vehicle();
         Ok(LoadState {
             speed_m_s: self.speed_m_s,
@@ -325,7 +314,7 @@ impl FrozenState {
 
     /// The weights of the temperature shapes of `scenario` at the thermal Mach (0 for each
     /// without one; none without a scenario).
-    fn thermal_weights(&self, scenario: Option<&Scenario>) -> Result<Vec<f64>, FrozenStateError> {
+    fn thermal_weights(&self, scenario: Option<&Scenario>) -> Result<Vec<f64>, ScenarioError> {
         let problem = match (self.thermal_mach, scenario) {
             (None, None) => return Ok(Vec::new()),
             (None, Some(s)) => return Ok(vec![0.0; s.flight.thermal_shapes().len()]),

@@ -10,8 +10,7 @@ mod recording;
 
 pub use error::ScenarioError;
 pub use frozen_state::{
-    FrozenKey, FrozenProblem, FrozenState, FrozenStateError, FrozenStateInput, MAX_FROZEN_MACH,
-    Spelling,
+    FrozenKey, FrozenProblem, FrozenState, FrozenStateInput, MAX_FROZEN_MACH, Spelling,
 };
 pub use recording::{InvalidRecordingOption, RecordingOptions};
 use serde::{Deserialize, Serialize};
