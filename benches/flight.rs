@@ -28,7 +28,7 @@ fn run_with_modes(
     modes: Option<usize>,
     observer: &mut dyn FlightObserver,
 ) -> RunSummary {
-    let mut config = scenario.file.analysis.clone();
+    let mut config = scenario.file.analysis.time_loop.clone();
     config.integrator = integrator;
     if let Some(n) = modes {
         config.modes = n;

@@ -47,7 +47,7 @@ fn main() -> anyhow::Result<()> {
         for &n in &sizes {
             let mut scenario = Scenario::load(&path)?;
             scenario.file.model.basis = basis;
-            let mut config = scenario.file.analysis.clone();
+            let mut config = scenario.file.analysis.time_loop.clone();
             config.modes = n;
             let model = scenario.model(Some(n));
             let summary = Simulation::new(&model, &scenario.flight, &config)

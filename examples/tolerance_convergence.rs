@@ -30,7 +30,7 @@ fn run(
     until_s: f64,
     tweak: impl Fn(&mut AnalysisConfig),
 ) -> (RunSummary, Growth) {
-    let mut config = scenario.file.analysis.clone();
+    let mut config = scenario.file.analysis.time_loop.clone();
     tweak(&mut config);
     let flight = scenario.flight.clone().with_end_s(until_s);
     let model = scenario.model(Some(config.modes));
@@ -61,7 +61,7 @@ fn main() -> anyhow::Result<()> {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/x51a-boost-ma6.toml");
     let mut scenario = Scenario::load(&path)?;
     if let Some(n) = modes {
-        scenario.file.analysis.modes = n;
+        scenario.file.analysis.time_loop.modes = n;
     }
     let (reference, exact) = run(&scenario, until_s, |c| {
         c.integrator = IntegratorKind::Reference;

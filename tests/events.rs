@@ -87,7 +87,7 @@ fn run(edits: &[(&str, &str)]) -> (Scenario, StructuralModel, RunSummary, Record
         .expect("valid variant of the boost");
     let model = scenario.model(None);
     let mut record = Record::default();
-    let summary = Simulation::new(&model, &scenario.flight, &scenario.file.analysis)
+    let summary = Simulation::new(&model, &scenario.flight, &scenario.file.analysis.time_loop)
         .scenario(&scenario.name, &scenario.text)
         .run(&mut record, &AtomicBool::new(false));
     assert_eq!(summary.status, RunStatus::Completed, "{:?}", summary.error);

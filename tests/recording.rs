@@ -90,7 +90,7 @@ fn recorded_numbers_are_the_simulated_numbers() {
     let flight = scenario.flight.clone().with_end_s(1.0);
     let model = scenario.model(None);
     let mut both = Both::default();
-    let summary = Simulation::new(&model, &flight, &scenario.file.analysis)
+    let summary = Simulation::new(&model, &flight, &scenario.file.analysis.time_loop)
         .scenario(&scenario.name, &scenario.text)
         .run(&mut both, &AtomicBool::new(false));
     for index in [0u64, 137, 500, 1000] {

@@ -500,7 +500,7 @@ fn inline_tracking_gives_the_tracking_threads_numbers_bit_for_bit() {
     use std::sync::atomic::AtomicBool;
     use structure::simulation::{Simulation, Tracking};
     let scenario = Scenario::load(&root().join("scenarios/x51a-boost-ma6.toml")).expect("boost");
-    let config = &scenario.file.analysis;
+    let config = &scenario.file.analysis.time_loop;
     let model = scenario.model(Some(config.modes));
     let run = |tracking| {
         let mut collect = common::Collect::default();

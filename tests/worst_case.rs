@@ -36,7 +36,7 @@ fn run_faulted(
     fault: Option<InjectedFault>,
     tweak: impl Fn(&mut structure::simulation::AnalysisConfig),
 ) -> (RunSummary, Collect) {
-    let mut config = scenario.file.analysis.clone();
+    let mut config = scenario.file.analysis.time_loop.clone();
     tweak(&mut config);
     let flight = scenario.flight.clone().with_end_s(until_s);
     let model = scenario.model(Some(config.modes));
@@ -299,7 +299,7 @@ fn the_worst_case_onset_is_an_interpolated_instant_with_its_event() {
         before.t_s,
         at.t_s
     );
-    let threshold = scenario.file.analysis.onset_threshold.ln();
+    let threshold = scenario.file.analysis.time_loop.onset_threshold.ln();
     let (g0, g1) = (
         before.worst_case_log_growth.expect("G"),
         at.worst_case_log_growth.expect("G"),

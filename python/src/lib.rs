@@ -149,7 +149,7 @@ impl Scenario {
     /// Elastic modes of its time-domain run (`analysis.modes`).
     #[getter]
     fn modes(&self) -> usize {
-        self.inner.file.analysis.modes
+        self.inner.file.analysis.time_loop.modes
     }
 
     /// Flight time (s).
@@ -174,7 +174,7 @@ impl Scenario {
         format!(
             "Scenario({:?}, {} modes, {:.3} s of flight)",
             self.inner.name,
-            self.inner.file.analysis.modes,
+            self.inner.file.analysis.time_loop.modes,
             self.inner.flight.t_end_s()
         )
     }
@@ -280,7 +280,7 @@ impl Model {
                 (
                     s.file.model.clone(),
                     s.temperature_profiles(),
-                    s.file.analysis.modes,
+                    s.file.analysis.time_loop.modes,
                     Some(s.clone()),
                 ),
             ),
@@ -665,7 +665,7 @@ fn run(
     every: u64,
 ) -> PyResult<RunResult> {
     let inner = scenario.inner.clone();
-    let mut config = inner.file.analysis.clone();
+    let mut config = inner.file.analysis.time_loop.clone();
     if let Some(name) = integrator {
         config.integrator = match name {
             "fast" => IntegratorKind::Fast,

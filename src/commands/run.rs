@@ -97,7 +97,7 @@ impl RunArgs {
         let scenario = Scenario::load(&args.scenario)?;
         let fault = injected_fault()?;
         super::output::announce_output_fault()?;
-        let mut config = scenario.file.analysis.clone();
+        let mut config = scenario.file.analysis.time_loop.clone();
         if let Some(integrator) = args.integrator {
             config.integrator = match integrator {
                 IntegratorArg::Fast => IntegratorKind::Fast,
@@ -214,7 +214,7 @@ pub fn execute(
     cancel: &AtomicBool,
 ) -> Result<Executed> {
     let out = request.out;
-    let options = &scenario.recording;
+    let options = &scenario.file.analysis.recording;
 
     // Recordings are written under `.partial` names and renamed when complete, so a run
     // that fails to write, or is killed hard, never leaves a complete-looking file, nor

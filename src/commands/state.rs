@@ -270,7 +270,7 @@ impl StateArgs {
         }
         let modes = self
             .modes
-            .or(scenario.as_ref().map(|s| s.file.analysis.modes))
+            .or(scenario.as_ref().map(|s| s.file.analysis.time_loop.modes))
             .unwrap_or(6);
         if !(1..=MAX_MODES).contains(&modes) {
             bail!("--modes = {modes}: must be an integer in 1..={MAX_MODES}");

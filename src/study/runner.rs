@@ -453,7 +453,7 @@ fn run_case(
         let scenario = plan
             .scenario(case)
             .map_err(|e| CaseFailure::Row(e.to_string()))?;
-        let config = &scenario.file.analysis;
+        let config = &scenario.file.analysis.time_loop;
         let model = scenario.model(Some(config.modes));
         let record = plan.study.output.record;
         if record == Record::None {

@@ -65,7 +65,7 @@ pub fn run_collect(
     until_s: Option<f64>,
     tweak: impl Fn(&mut AnalysisConfig),
 ) -> (RunSummary, Vec<Sample>) {
-    let mut config = scenario.file.analysis.clone();
+    let mut config = scenario.file.analysis.time_loop.clone();
     tweak(&mut config);
     let flight = match until_s {
         Some(t) => scenario.flight.clone().with_end_s(t),

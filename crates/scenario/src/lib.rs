@@ -3,11 +3,13 @@
 //! Relative paths inside a scenario (vehicle file, thermal tables) are resolved against the
 //! scenario file's own directory, so a scenario runs from any working directory.
 
+mod analysis;
 mod error;
 mod frozen_state;
 pub mod keys;
 mod recording;
 
+pub use analysis::Analysis;
 pub use error::ScenarioError;
 pub use frozen_state::{
     FrozenKey, FrozenProblem, FrozenState, FrozenStateInput, MAX_FROZEN_MACH, Spelling,
@@ -15,7 +17,6 @@ pub use frozen_state::{
 pub use recording::{InvalidRecordingOption, RecordingOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use structure::simulation::AnalysisConfig;
 use structure::vehicle::VehicleConfig;
 use structure::{ModelConfig, StructuralModel, TemperatureProfile, Vehicle};
 use trajectory::{Flight, FlightConfig, InputError};
@@ -44,9 +45,9 @@ pub struct ScenarioFile {
     /// Model switches.
     #[serde(default)]
     pub model: ModelConfig,
-    /// Time-loop and output settings.
+    /// The time loop's settings and, in `[analysis.recording]`, the recorders'.
     #[serde(default)]
-    pub analysis: AnalysisConfig,
+    pub analysis: Analysis,
 }
 
 /// A loaded, validated scenario.
@@ -63,8 +64,6 @@ pub struct Scenario {
     pub vehicle: Vehicle,
     /// The flight.
     pub flight: Flight,
-    /// `[analysis.recording]`, validated.
-    pub recording: RecordingOptions,
 }
 
 impl Scenario {
@@ -105,17 +104,6 @@ impl Scenario {
             }
         };
         file.analysis.validate(path)?;
-        let recording = toml::from_str::<recording::RecordingOnly>(&text)
-            .map_err(|e| InputError::parse(path, e))?
-            .options();
-        recording.validate().map_err(|e| {
-            InputError::invalid(
-                path,
-                format!("analysis.recording.{}", e.name),
-                e.value,
-                e.expected,
-            )
-        })?;
         let flight = Flight::new(&file.flight, &vehicle.outline(), &base, path)?;
         check_aerodynamics(&file, &flight, path)?;
         let name = path
@@ -128,7 +116,6 @@ impl Scenario {
             file,
             vehicle,
             flight,
-            recording,
         })
     }
 
@@ -143,7 +130,7 @@ impl Scenario {
         StructuralModel::new(
             &self.vehicle,
             self.file.model.switches(),
-            modes.unwrap_or(self.file.analysis.modes),
+            modes.unwrap_or(self.file.analysis.time_loop.modes),
             self.temperature_profiles(),
         )
     }

@@ -1,7 +1,8 @@
 //! `[analysis.recording]`: how densely the recorders sample the flight loop.
 //!
-//! The scenario crate reads this table itself (the time loop in `structure` does not need it);
-//! the recorders take it typed.
+//! The scenario crate reads this table beside the time loop's `[analysis]` keys
+//! ([`crate::Analysis`]; the time loop in `structure` does not need it); the recorders take it
+//! typed.
 
 use serde::{Deserialize, Serialize};
 
@@ -22,7 +23,8 @@ pub struct InvalidRecordingOption {
 /// and every tracking instant (at `RunContext::tracking_rate_hz`) to the
 /// observers; a recorder keeps the samples whose integer index is a multiple of the stride
 /// `max(1, round(source_rate / rate))`, so the recorded rate is `source_rate / stride` (never
-/// above the source rate). Read from a scenario's `[analysis.recording]` table by [`crate::Scenario::load`].
+/// above the source rate). Read from a scenario's `[analysis.recording]` table as
+/// [`crate::Analysis::recording`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RecordingOptions {
@@ -96,26 +98,6 @@ impl RecordingOptions {
             });
         }
         Ok(())
-    }
-}
-
-/// The `[analysis.recording]` table of a scenario, read on its own: the other keys of the
-/// document are ignored here (the [`crate::ScenarioFile`] parse checks them).
-#[derive(Deserialize, Default)]
-pub(crate) struct RecordingOnly {
-    #[serde(default)]
-    analysis: AnalysisRecordingOnly,
-}
-
-#[derive(Deserialize, Default)]
-struct AnalysisRecordingOnly {
-    #[serde(default)]
-    recording: RecordingOptions,
-}
-
-impl RecordingOnly {
-    pub(crate) fn options(self) -> RecordingOptions {
-        self.analysis.recording
     }
 }
 

@@ -92,7 +92,7 @@ impl FlightObserver for BoostRecorder {
 
 /// Run a scenario in the time domain, keeping the samples the figures need.
 pub fn run_boost(scenario: &Scenario, bar: &ProgressBar) -> Result<BoostRun> {
-    let config = scenario.file.analysis.clone();
+    let config = scenario.file.analysis.time_loop.clone();
     let model = scenario.model(Some(config.modes));
     let mut recorder = BoostRecorder {
         rigid: model.basis().rigid_count(),

@@ -96,7 +96,7 @@ pub fn check_scenario(root: &Path, text: &str) -> bool {
             return false;
         }
     };
-    let modes = scenario.file.analysis.modes.min(MODES);
+    let modes = scenario.file.analysis.time_loop.modes.min(MODES);
     let model = scenario.model(Some(modes));
     let mut integrator = scenario.flight.integrator();
     let t_end = scenario.flight.t_end_s();

@@ -41,7 +41,9 @@ pub enum InitialState {
     },
 }
 
-/// The `[analysis]` settings of the time loop.
+/// The `[analysis]` settings of the time loop: every key of the table but `recording`, the
+/// recorders' sampling options, which this crate does not know (the scenario crate reads both
+/// from the one table, `scenario::Analysis`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AnalysisConfig {
@@ -71,20 +73,6 @@ pub struct AnalysisConfig {
     /// Propagate the transition matrix Φ(t, 0) and report the worst-case growth G(t)
     /// (docs/model.md §5; about doubles the cost of a step).
     pub worst_case: bool,
-    /// `[analysis.recording]` belongs to the recorders: the scenario crate reads it
-    /// (`scenario::RecordingOptions`); the time loop only accepts the key.
-    #[serde(rename = "recording", skip_serializing)]
-    pub recorder_table: NotRead,
-}
-
-/// A value this crate accepts and does not read (another crate parses it from the same text).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct NotRead;
-
-impl<'de> Deserialize<'de> for NotRead {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        serde::de::IgnoredAny::deserialize(d).map(|_| NotRead)
-    }
 }
 
 fn is_uniform(s: &InitialState) -> bool {
@@ -106,7 +94,6 @@ impl Default for AnalysisConfig {
             reference_atol: 1e-12,
             growth_window_periods: 3.0,
             worst_case: true,
-            recorder_table: NotRead,
         }
     }
 }
