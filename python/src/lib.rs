@@ -150,7 +150,7 @@ impl Scenario {
     /// Elastic modes of its time-domain run (`analysis.modes`).
     #[getter]
     fn modes(&self) -> usize {
-        self.inner.file.analysis.modes
+        self.inner.file.analysis.time_loop.modes
     }
 
     /// Flight time (s).
@@ -175,7 +175,7 @@ impl Scenario {
         format!(
             "Scenario({:?}, {} modes, {:.3} s of flight)",
             self.inner.name,
-            self.inner.file.analysis.modes,
+            self.inner.file.analysis.time_loop.modes,
             self.inner.flight.t_end_s()
         )
     }
@@ -281,7 +281,7 @@ impl Model {
                 (
                     s.file.model.clone(),
                     s.temperature_profiles(),
-                    s.file.analysis.modes,
+                    s.file.analysis.time_loop.modes,
                     Some(s.clone()),
                 ),
             ),
@@ -618,7 +618,7 @@ fn run(
     every: u64,
 ) -> PyResult<RunResult> {
     let inner = scenario.inner.clone();
-    let mut config = inner.file.analysis.clone();
+    let mut config = inner.file.analysis.time_loop.clone();
     if let Some(name) = integrator {
         config.integrator = match name {
             "fast" => IntegratorKind::Fast,

@@ -2,9 +2,10 @@
 
 use std::path::PathBuf;
 use structure::StructureError;
-use trajectory::TrajectoryError;
+use trajectory::{InputError, TrajectoryError};
 
-/// A scenario that cannot be read, parsed or validated. Every message starts with the file.
+/// A scenario that cannot be read, parsed or validated (every such message starts with the
+/// file), or a frozen state out of its ranges (named by the option or keyword).
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file cannot be read.
@@ -25,14 +26,11 @@ pub enum ScenarioError {
         /// The path.
         file: PathBuf,
     },
-    /// TOML syntax error, unknown key or wrong type (the message carries line and column).
-    #[error("{}: {message}", file.display())]
-    Parse {
-        /// The scenario file.
-        file: PathBuf,
-        /// What the parser said.
-        message: String,
-    },
+    /// The scenario does not parse (TOML syntax, unknown key, wrong type; the message carries
+    /// line and column), or an `[analysis.recording]` option or `model.aerodynamics` is out of
+    /// its range.
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// `[vehicle]` names neither a file nor an inline vehicle, or both.
     #[error(
         "{}: `vehicle`: expected exactly one of `file = \"...\"` or a `[vehicle.inline]` table",
@@ -52,24 +50,20 @@ pub enum ScenarioError {
         /// What is wrong with it (it names the vehicle file).
         cause: Box<StructureError>,
     },
-    /// An `[analysis.recording]` option out of its range.
-    #[error(
-        "{}: `analysis.recording.{}` = {}: {}",
-        file.display(),
-        option.name,
-        option.value,
-        option.reason
-    )]
-    Recording {
-        /// The scenario file.
-        file: PathBuf,
-        /// The option and its range.
-        option: crate::InvalidRecordingOption,
-    },
     /// A bad value of the structure's sections (`[vehicle.inline]`, `[analysis]`).
     #[error(transparent)]
     Structure(#[from] StructureError),
     /// A bad `[flight]` section or thermal table.
     #[error(transparent)]
     Flight(#[from] TrajectoryError),
+    /// A frozen state (`hyperbeam modes` and `sweep`, Python's `modes()` and `matrices()`) with a
+    /// value out of its range, or a thermal Mach its scenario cannot give weights at; the message
+    /// spells the keys as `spelling` says.
+    #[error("{}", problem.message(*spelling))]
+    FrozenState {
+        /// What is wrong.
+        problem: crate::FrozenProblem,
+        /// How the message spells the keys: the command line's options or Python's keywords.
+        spelling: crate::Spelling,
+    },
 }

@@ -3,23 +3,23 @@
 //! Relative paths inside a scenario (vehicle file, thermal tables) are resolved against the
 //! scenario file's own directory, so a scenario runs from any working directory.
 
+mod analysis;
 mod error;
 mod frozen_state;
 pub mod keys;
 mod recording;
 
+pub use analysis::Analysis;
 pub use error::ScenarioError;
 pub use frozen_state::{
-    FrozenKey, FrozenProblem, FrozenState, FrozenStateError, FrozenStateInput, MAX_FROZEN_MACH,
-    Spelling,
+    FrozenKey, FrozenProblem, FrozenState, FrozenStateInput, MAX_FROZEN_MACH, Spelling,
 };
 pub use recording::{InvalidRecordingOption, RecordingOptions};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use structure::simulation::AnalysisConfig;
 use structure::vehicle::VehicleConfig;
-use structure::{ModelConfig, StructuralModel, StructureError, TemperatureProfile, Vehicle};
-use trajectory::{Flight, FlightConfig};
+use structure::{ModelConfig, StructuralModel, TemperatureProfile, Vehicle};
+use trajectory::{Flight, FlightConfig, InputError};
 
 /// `[vehicle]`: a file, or the vehicle written inline.
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -45,9 +45,9 @@ pub struct ScenarioFile {
     /// Model switches.
     #[serde(default)]
     pub model: ModelConfig,
-    /// Time-loop and output settings.
+    /// The time loop's settings and, in `[analysis.recording]`, the recorders'.
     #[serde(default)]
-    pub analysis: AnalysisConfig,
+    pub analysis: Analysis,
 }
 
 /// A loaded, validated scenario.
@@ -64,8 +64,6 @@ pub struct Scenario {
     pub vehicle: Vehicle,
     /// The flight.
     pub flight: Flight,
-    /// `[analysis.recording]`, validated.
-    pub recording: RecordingOptions,
 }
 
 impl Scenario {
@@ -88,10 +86,7 @@ impl Scenario {
     /// Parse and validate scenario `text` as if read from `path` (relative paths inside it are
     /// resolved against `path`'s directory).
     pub fn from_text(text: String, path: &Path) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(&text).map_err(|e| ScenarioError::Parse {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let file: ScenarioFile = toml::from_str(&text).map_err(|e| InputError::parse(path, e))?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let vehicle = match (&file.vehicle.file, &file.vehicle.inline) {
             (Some(f), None) => {
@@ -109,16 +104,6 @@ impl Scenario {
             }
         };
         file.analysis.validate(path)?;
-        let recording = toml::from_str::<recording::RecordingOnly>(&text)
-            .map_err(|e| ScenarioError::Parse {
-                file: path.to_path_buf(),
-                message: e.to_string(),
-            })?
-            .options();
-        recording.validate().map_err(|e| ScenarioError::Recording {
-            file: path.to_path_buf(),
-            option: e,
-        })?;
         let flight = Flight::new(&file.flight, &vehicle.outline(), &base, path)?;
         check_aerodynamics(&file, &flight, path)?;
         let name = path
@@ -131,7 +116,6 @@ impl Scenario {
             file,
             vehicle,
             flight,
-            recording,
         })
     }
 
@@ -146,7 +130,7 @@ impl Scenario {
         StructuralModel::new(
             &self.vehicle,
             self.file.model.switches(),
-            modes.unwrap_or(self.file.analysis.modes),
+            modes.unwrap_or(self.file.analysis.time_loop.modes),
             self.temperature_profiles(),
         )
     }
@@ -167,14 +151,14 @@ fn check_aerodynamics(
     if lo >= MIN_ALTITUDE_M && hi <= MAX_ALTITUDE_M {
         return Ok(());
     }
-    Err(StructureError::Invalid {
-        file: path.to_path_buf(),
-        key: "model.aerodynamics".into(),
-        value: "\"piston_theory\"".into(),
-        expected: format!(
+    Err(InputError::invalid(
+        path,
+        "model.aerodynamics",
+        "\"piston_theory\"",
+        format!(
             "a flight whose altitude stays in [{MIN_ALTITUDE_M}, {MAX_ALTITUDE_M}] m, the US76 range piston theory takes its density from (this flight spans [{lo}, {hi}] m)"
         ),
-    }
+    )
     .into())
 }
 

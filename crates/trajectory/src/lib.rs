@@ -80,7 +80,7 @@ pub use config::{
     ScheduleSegment, SpeedOfSoundModel, StationConfig, SurfaceConfig, ThermalConfig, ThermalMode,
     TrajectoryConfig, WallConfig,
 };
-pub use error::{TrajectoryError, compact};
+pub use error::{InputError, TrajectoryError, compact};
 pub use flight::{Flight, SegmentOutline, VehicleOutline};
 pub use flight_event::{FlightEvent, FlightEventKind};
 pub use integrator::{ATOL, CHUNK_STEPS, FlightIntegrator, RTOL};

@@ -2,6 +2,7 @@
 
 use crate::error::StructureError;
 use serde::{Deserialize, Serialize};
+use trajectory::InputError;
 
 /// Which time integrator.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -40,7 +41,9 @@ pub enum InitialState {
     },
 }
 
-/// The `[analysis]` settings of the time loop.
+/// The `[analysis]` settings of the time loop: every key of the table but `recording`, the
+/// recorders' sampling options, which this crate does not know (the scenario crate reads both
+/// from the one table, `scenario::Analysis`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AnalysisConfig {
@@ -70,20 +73,6 @@ pub struct AnalysisConfig {
     /// Propagate the transition matrix Φ(t, 0) and report the worst-case growth G(t)
     /// (docs/model.md §5; about doubles the cost of a step).
     pub worst_case: bool,
-    /// `[analysis.recording]` belongs to the recorders: the scenario crate reads it
-    /// (`scenario::RecordingOptions`); the time loop only accepts the key.
-    #[serde(rename = "recording", skip_serializing)]
-    pub recorder_table: NotRead,
-}
-
-/// A value this crate accepts and does not read (another crate parses it from the same text).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct NotRead;
-
-impl<'de> Deserialize<'de> for NotRead {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        serde::de::IgnoredAny::deserialize(d).map(|_| NotRead)
-    }
 }
 
 fn is_uniform(s: &InitialState) -> bool {
@@ -105,7 +94,6 @@ impl Default for AnalysisConfig {
             reference_atol: 1e-12,
             growth_window_periods: 3.0,
             worst_case: true,
-            recorder_table: NotRead,
         }
     }
 }
@@ -117,40 +105,31 @@ impl AnalysisConfig {
     /// Range checks; `file` names the scenario in messages.
     pub fn validate(&self, file: &std::path::Path) -> Result<(), StructureError> {
         let bad = |key: &str, value: String, expected: &str| {
-            Err(StructureError::invalid(
-                file,
-                format!("analysis.{key}"),
-                value,
-                expected,
-            ))
+            Err(InputError::invalid(file, format!("analysis.{key}"), value, expected).into())
         };
         if !(1..=MAX_MODES).contains(&self.modes) {
-            return bad(
-                "modes",
-                self.modes.to_string(),
-                "must be an integer in 1..=60",
-            );
+            return bad("modes", self.modes.to_string(), "an integer in 1..=60");
         }
         for (key, value) in [
             ("tracking_rate_hz", self.tracking_rate_hz),
             ("response_rate_hz", self.response_rate_hz),
         ] {
             if !(value.is_finite() && (1.0..=1e6).contains(&value)) {
-                return bad(key, value.to_string(), "must be in [1, 1e6] Hz");
+                return bad(key, value.to_string(), "a finite rate in [1, 1e6] Hz");
             }
         }
         if !(self.onset_threshold.is_finite() && self.onset_threshold > 1.0) {
             return bad(
                 "onset_threshold",
                 self.onset_threshold.to_string(),
-                "must be a finite number > 1",
+                "a finite number > 1",
             );
         }
         if !(self.initial_amplitude.is_finite() && self.initial_amplitude > 0.0) {
             return bad(
                 "initial_amplitude",
                 self.initial_amplitude.to_string(),
-                "must be a finite number > 0",
+                "a finite number > 0",
             );
         }
         for (key, value) in [
@@ -159,14 +138,14 @@ impl AnalysisConfig {
             ("reference_atol", self.reference_atol),
         ] {
             if !(value.is_finite() && value > 0.0 && value < 1.0) {
-                return bad(key, value.to_string(), "must be in (0, 1)");
+                return bad(key, value.to_string(), "a number in (0, 1)");
             }
         }
         if !(self.growth_window_periods.is_finite() && self.growth_window_periods > 0.0) {
             return bad(
                 "growth_window_periods",
                 self.growth_window_periods.to_string(),
-                "must be > 0",
+                "a finite number > 0",
             );
         }
         Ok(())
