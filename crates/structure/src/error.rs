@@ -18,8 +18,8 @@ pub enum StructureError {
         #[source]
         cause: std::io::Error,
     },
-    /// The vehicle file or the `[analysis]` table does not parse (TOML syntax, unknown key,
-    /// wrong type), or a value is outside its physical range.
+    /// The vehicle file does not parse (TOML syntax, unknown key, wrong type), or a value of it
+    /// or of `[analysis]` is outside its range.
     #[error(transparent)]
     Input(#[from] InputError),
     /// A flight state the model cannot represent (e.g. a temperature that makes E ≤ 0).
