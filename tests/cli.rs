@@ -1291,3 +1291,68 @@ fn a_missing_scenario_names_its_os_error_once() {
         "{stderr}"
     );
 }
+
+/// A scenario's `analysis.initial_state` that does not fit its basis is bad input (exit 2, the
+/// file and the key named), found when the scenario loads, not a failure of the run at t = 0
+/// (exit 1). The count includes the rigid-body functions of `model.basis`. Guards against the
+/// check left to the run, and against a count without the rigid functions.
+#[test]
+fn an_initial_state_that_does_not_fit_the_basis_is_bad_input() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let base = "[vehicle]\nfile = \"@ROOT@/assets/vehicles/x51a.toml\"\n[flight]\naccel_m_s2 = 200.0\nend = { mach = 0.5 }\n[analysis]\nmodes = 2\n";
+    let cases = [
+        (
+            "mode",
+            format!("{base}initial_state = {{ mode = 3 }}\n"),
+            Some(
+                "`analysis.initial_state.mode` = 3: expected a basis function in 1..=2 (2 elastic modes after 0 rigid-body functions)",
+            ),
+        ),
+        (
+            "vector",
+            format!("{base}initial_state = {{ z_q = [1.0, 0.0], q_dot = [0.0] }}\n"),
+            Some(
+                "`analysis.initial_state.q_dot` = 1 entries: expected 2 entries, one per basis function (2 elastic modes after 0 rigid-body functions)",
+            ),
+        ),
+        (
+            "rigid",
+            format!(
+                "{base}initial_state = {{ mode = 5 }}\n[model]\nbasis = \"with_rigid_modes\"\n"
+            ),
+            Some(
+                "`analysis.initial_state.mode` = 5: expected a basis function in 1..=4 (2 elastic modes after 2 rigid-body functions)",
+            ),
+        ),
+        (
+            "rigid-fits",
+            format!(
+                "{base}initial_state = {{ mode = 4 }}\n[model]\nbasis = \"with_rigid_modes\"\n"
+            ),
+            None,
+        ),
+    ];
+    for (name, body, said) in cases {
+        let path = common::scenario_file(dir.path(), name, &body);
+        let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+            .args([
+                "run",
+                path.to_str().expect("path"),
+                "--no-mcap",
+                "--no-rrd",
+                "--out",
+            ])
+            .arg(dir.path().join(format!("out-{name}")))
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&out.stderr);
+        match said {
+            Some(said) => {
+                assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+                let expected = format!("{}: {said}", path.display());
+                assert!(err.contains(&expected), "{name}: `{expected}` not in {err}");
+            }
+            None => assert!(out.status.success(), "{name}: {err}"),
+        }
+    }
+}

@@ -104,6 +104,7 @@ impl Scenario {
             }
         };
         file.analysis.validate(path)?;
+        check_initial_state(&file, path)?;
         let flight = Flight::new(&file.flight, &vehicle.outline(), &base, path)?;
         check_aerodynamics(&file, &flight, path)?;
         let name = path
@@ -169,6 +170,26 @@ pub fn temperature_profiles(flight: &Flight) -> Vec<TemperatureProfile> {
         .into_iter()
         .map(TemperatureProfile::Shape)
         .collect()
+}
+
+/// `analysis.initial_state` fits the scenario's basis: the `analysis.modes` elastic modes after
+/// the rigid-body functions of `model.basis`. A run with other modes checks it again at t = 0.
+fn check_initial_state(file: &ScenarioFile, path: &Path) -> Result<(), ScenarioError> {
+    let analysis = &file.analysis.time_loop;
+    let rigid = file.model.switches().basis.rigid_count();
+    match analysis.initial_state.problem(analysis.modes + rigid) {
+        None => Ok(()),
+        Some(problem) => Err(InputError::invalid(
+            path,
+            problem.key,
+            problem.value,
+            format!(
+                "{} ({} elastic modes after {rigid} rigid-body functions)",
+                problem.expected, analysis.modes
+            ),
+        )
+        .into()),
+    }
 }
 
 #[cfg(test)]

@@ -22,6 +22,16 @@ pub enum BasisKind {
     WithRigidModes,
 }
 
+impl BasisKind {
+    /// Number of rigid-body functions this basis puts first (0 or 2).
+    pub fn rigid_count(self) -> usize {
+        match self {
+            Self::Paper => 0,
+            Self::WithRigidModes => 2,
+        }
+    }
+}
+
 /// Value and first two x-derivatives of one basis function at one point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeValue {
@@ -96,10 +106,7 @@ impl Basis {
 
     /// Number of rigid-body functions (0 or 2); they come first.
     pub fn rigid_count(&self) -> usize {
-        match self.kind {
-            BasisKind::Paper => 0,
-            BasisKind::WithRigidModes => 2,
-        }
+        self.kind.rigid_count()
     }
 
     /// Number of elastic modes.

@@ -75,6 +75,62 @@ pub struct AnalysisConfig {
     pub worst_case: bool,
 }
 
+/// What is wrong with an initial state for `n` basis functions: its key, its value and what
+/// it should be.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InitialStateProblem {
+    /// The key path (`analysis.initial_state.mode`).
+    pub key: &'static str,
+    /// The value found.
+    pub value: String,
+    /// What it should be, said after "expected".
+    pub expected: String,
+}
+
+impl std::fmt::Display for InitialStateProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "`{}` = {}: expected {}",
+            self.key, self.value, self.expected
+        )
+    }
+}
+
+impl InitialState {
+    /// Why this state does not fit `n` basis functions (rigid first, then elastic), if it
+    /// does not.
+    pub fn problem(&self, n: usize) -> Option<InitialStateProblem> {
+        match self {
+            Self::Uniform => None,
+            Self::Mode { mode } if !(1..=n).contains(mode) => Some(InitialStateProblem {
+                key: "analysis.initial_state.mode",
+                value: mode.to_string(),
+                expected: format!("a basis function in 1..={n}"),
+            }),
+            Self::Mode { .. } => None,
+            Self::Vector { z_q, q_dot } if z_q.len() != n || q_dot.len() != n => {
+                let key = if z_q.len() != n {
+                    "analysis.initial_state.z_q"
+                } else {
+                    "analysis.initial_state.q_dot"
+                };
+                let len = if z_q.len() != n {
+                    z_q.len()
+                } else {
+                    q_dot.len()
+                };
+                Some(InitialStateProblem {
+                    key,
+                    value: format!("{len} entries"),
+                    expected: format!("{n} entries, one per basis function"),
+                })
+            }
+            Self::Vector { .. } => None,
+        }
+    }
+}
+
 fn is_uniform(s: &InitialState) -> bool {
     *s == InitialState::Uniform
 }

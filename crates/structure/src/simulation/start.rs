@@ -59,33 +59,25 @@ pub(super) fn initial_state(
     initial: &InitialState,
     n: usize,
 ) -> Result<DVector<f64>, StructureError> {
-    let invalid = |message: String| StructureError::State { t_s: 0.0, message };
-    match initial {
+    if let Some(problem) = initial.problem(n) {
+        return Err(StructureError::State {
+            t_s: 0.0,
+            message: problem.to_string(),
+        });
+    }
+    Ok(match initial {
         InitialState::Uniform => {
             let mut z = DVector::zeros(2 * n);
             z.rows_mut(0, n).fill(1.0);
-            Ok(z)
+            z
         }
         InitialState::Mode { mode } => {
-            if !(1..=n).contains(mode) {
-                return Err(invalid(format!(
-                    "analysis.initial_state.mode = {mode}: must be in 1..={n}"
-                )));
-            }
             let mut z = DVector::zeros(2 * n);
             z[mode - 1] = 1.0;
-            Ok(z)
+            z
         }
         InitialState::Vector { z_q, q_dot } => {
-            if z_q.len() != n || q_dot.len() != n {
-                return Err(invalid(format!(
-                    "analysis.initial_state: z_q and q_dot need {n} entries each"
-                )));
-            }
-            Ok(DVector::from_iterator(
-                2 * n,
-                z_q.iter().chain(q_dot).copied(),
-            ))
+            DVector::from_iterator(2 * n, z_q.iter().chain(q_dot).copied())
         }
-    }
+    })
 }
