@@ -27,12 +27,16 @@ pub(crate) fn raw(out: &mut Vec<u8>, json: &str) {
 /// identical runs write identical files; keys in alphabetical order (a serde_json object).
 pub fn recorded_summary(
     summary: &structure::simulation::RunSummary,
-) -> Result<serde_json::Value, serde_json::Error> {
-    let mut value = serde_json::to_value(summary)?;
-    if let Some(map) = value.as_object_mut() {
-        map.remove("wall_s");
+) -> Result<serde_json::Map<String, serde_json::Value>, serde_json::Error> {
+    match serde_json::to_value(summary)? {
+        serde_json::Value::Object(mut map) => {
+            map.remove("wall_s");
+            Ok(map)
+        }
+        other => Err(serde::ser::Error::custom(format!(
+            "the run summary serialised as {other}, not as an object"
+        ))),
     }
-    Ok(value)
 }
 
 /// Appends any value as serde_json writes it.

@@ -513,7 +513,10 @@ impl McapRecorder {
         self.write(Topic::Events, log_ns, &message)
     }
 
-    fn end(&mut self, summary: &serde_json::Value) -> Result<(), RecorderError> {
+    fn end(
+        &mut self,
+        summary: &serde_json::Map<String, serde_json::Value>,
+    ) -> Result<(), RecorderError> {
         if self.failed {
             // Reported already; the writer's drop closes what it can of the partial file.
             if let Some(thread) = self.thread.take() {
@@ -568,21 +571,19 @@ impl McapRecorder {
 }
 
 /// Top-level summary values as strings (strings as they are, the rest as JSON).
-fn flatten_summary(summary: &serde_json::Value) -> BTreeMap<String, String> {
-    match summary {
-        serde_json::Value::Object(map) => map
-            .iter()
-            .map(|(k, v)| {
-                let text = match v {
-                    serde_json::Value::String(s) => s.clone(),
-                    other => other.to_string(),
-                };
-                (k.clone(), text)
-            })
-            .collect(),
-        serde_json::Value::Null => BTreeMap::new(),
-        other => BTreeMap::from([("summary".to_owned(), other.to_string())]),
-    }
+fn flatten_summary(
+    summary: &serde_json::Map<String, serde_json::Value>,
+) -> BTreeMap<String, String> {
+    summary
+        .iter()
+        .map(|(k, v)| {
+            let text = match v {
+                serde_json::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            };
+            (k.clone(), text)
+        })
+        .collect()
 }
 
 fn run_has_walls(run: Option<&McapSession>) -> bool {

@@ -751,6 +751,7 @@ impl FlightObserver for RerunRecorder {
             return Ok(()); // reported already; the file stays partial
         }
         // Not `watch`: a lost viewer must not keep the file from its end and its commit.
+        let summary = serde_json::Value::Object(summary);
         let result = self.file_error().and_then(|()| self.end(&summary, true));
         if let Err(e) = &result {
             self.failed |= leaves_file_incomplete(e);
