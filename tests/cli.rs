@@ -1356,3 +1356,30 @@ fn an_initial_state_that_does_not_fit_the_basis_is_bad_input() {
         }
     }
 }
+
+/// An end Mach below the initial one names both, the initial Mach written compactly as every
+/// number of a message is. Guards against the 17-digit Mach the message once carried.
+#[test]
+fn an_end_mach_below_the_start_says_the_start_compactly() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let body = "[vehicle]\nfile = \"@ROOT@/assets/vehicles/x51a.toml\"\n[flight]\naccel_m_s2 = 200.0\ninitial_speed_m_s = 1000.0\nend = { mach = 2.0 }\n";
+    let path = common::scenario_file(dir.path(), "below", body);
+    let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
+        .args([
+            "run",
+            path.to_str().expect("path"),
+            "--no-mcap",
+            "--no-rrd",
+            "--out",
+        ])
+        .arg(dir.path().join("out"))
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    // 1000 / 340 = 2.941176470588235…, to 12 significant digits.
+    assert!(
+        err.contains("Mach is already 2.94117647059 at t = 0; expected an end Mach above it"),
+        "{err}"
+    );
+}

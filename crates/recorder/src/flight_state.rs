@@ -169,6 +169,30 @@ mod tests {
         );
     }
 
+    /// Guards against RECORDINGS.md's list of `/flight/state` fields drifting from the table:
+    /// every key, in the order written, after `t_s` and `index`.
+    #[test]
+    fn recordings_md_lists_the_fields_in_order() {
+        let page = include_str!("../RECORDINGS.md");
+        let section = page
+            .split("### `/flight/state`")
+            .nth(1)
+            .and_then(|rest| rest.split("\n### ").next())
+            .expect("RECORDINGS.md has a /flight/state section");
+        // The code spans after the schema's name, less the examples (`fuel_kg_m.ab`, `null`).
+        let listed: Vec<&str> = section
+            .split('`')
+            .skip(3)
+            .step_by(2)
+            .filter(|word| !word.contains('.') && *word != "null")
+            .collect();
+        let keys: Vec<&str> = ["t_s", "index"]
+            .into_iter()
+            .chain(FLIGHT_STATE.iter().map(|f| f.key))
+            .collect();
+        assert_eq!(listed, keys);
+    }
+
     /// Guards against an entity given to a field that is not a number, which
     /// [`flight_scalars`] would leave out without a word.
     #[test]

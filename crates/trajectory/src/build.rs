@@ -712,7 +712,8 @@ pub(crate) fn find_end_mach(
     let mach0 = mach_of(0.0, model.initial_speed_m_s);
     if mach0 >= mach {
         return Err(not_reached(format!(
-            "Mach is already {mach0} at t = 0; expected an end Mach above it"
+            "Mach is already {} at t = 0; expected an end Mach above it",
+            crate::compact(mach0)
         )));
     }
     let last_breakpoint = model.breakpoints().into_iter().fold(0.0, f64::max);
