@@ -1076,11 +1076,13 @@ fn a_bad_key_is_said_in_one_wording_whichever_crate_finds_it() {
     ];
     for (name, body, said) in cases {
         let path = common::scenario_file(dir.path(), name, &body);
-        let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-            .args(["run", path.to_str().expect("path"), "--out"])
-            .arg(dir.path().join(format!("out-{name}")))
-            .output()
-            .expect("run");
+        let out_dir = dir.path().join(format!("out-{name}"));
+        let out = hyperbeam(&[
+            "run",
+            path.to_str().expect("path"),
+            "--out",
+            out_dir.to_str().expect("path"),
+        ]);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{name}: {err}");
         let line = err.trim_end();
@@ -1334,17 +1336,15 @@ fn an_initial_state_that_does_not_fit_the_basis_is_bad_input() {
     ];
     for (name, body, said) in cases {
         let path = common::scenario_file(dir.path(), name, &body);
-        let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-            .args([
-                "run",
-                path.to_str().expect("path"),
-                "--no-mcap",
-                "--no-rrd",
-                "--out",
-            ])
-            .arg(dir.path().join(format!("out-{name}")))
-            .output()
-            .expect("run");
+        let out_dir = dir.path().join(format!("out-{name}"));
+        let out = hyperbeam(&[
+            "run",
+            path.to_str().expect("path"),
+            "--no-mcap",
+            "--no-rrd",
+            "--out",
+            out_dir.to_str().expect("path"),
+        ]);
         let err = String::from_utf8_lossy(&out.stderr);
         match said {
             Some(said) => {
@@ -1364,17 +1364,15 @@ fn an_end_mach_below_the_start_says_the_start_compactly() {
     let dir = tempfile::tempdir().expect("tempdir");
     let body = "[vehicle]\nfile = \"@ROOT@/assets/vehicles/x51a.toml\"\n[flight]\naccel_m_s2 = 200.0\ninitial_speed_m_s = 1000.0\nend = { mach = 2.0 }\n";
     let path = common::scenario_file(dir.path(), "below", body);
-    let out = Command::new(env!("CARGO_BIN_EXE_hyperbeam"))
-        .args([
-            "run",
-            path.to_str().expect("path"),
-            "--no-mcap",
-            "--no-rrd",
-            "--out",
-        ])
-        .arg(dir.path().join("out"))
-        .output()
-        .expect("run");
+    let out_dir = dir.path().join("out");
+    let out = hyperbeam(&[
+        "run",
+        path.to_str().expect("path"),
+        "--no-mcap",
+        "--no-rrd",
+        "--out",
+        out_dir.to_str().expect("path"),
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     // 1000 / 340 = 2.941176470588235…, to 12 significant digits.

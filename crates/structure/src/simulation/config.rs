@@ -109,24 +109,17 @@ impl InitialState {
                 expected: format!("a basis function in 1..={n}"),
             }),
             Self::Mode { .. } => None,
-            Self::Vector { z_q, q_dot } if z_q.len() != n || q_dot.len() != n => {
-                let key = if z_q.len() != n {
-                    "analysis.initial_state.z_q"
-                } else {
-                    "analysis.initial_state.q_dot"
-                };
-                let len = if z_q.len() != n {
-                    z_q.len()
-                } else {
-                    q_dot.len()
-                };
-                Some(InitialStateProblem {
-                    key,
-                    value: format!("{len} entries"),
-                    expected: format!("{n} entries, one per basis function"),
-                })
-            }
-            Self::Vector { .. } => None,
+            Self::Vector { z_q, q_dot } => [
+                ("analysis.initial_state.z_q", z_q),
+                ("analysis.initial_state.q_dot", q_dot),
+            ]
+            .into_iter()
+            .find(|(_, values)| values.len() != n)
+            .map(|(key, values)| InitialStateProblem {
+                key,
+                value: format!("{} entries", values.len()),
+                expected: format!("{n} entries, one per basis function"),
+            }),
         }
     }
 }
